@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Create .venv (once) and install sb3-rsm with the CPU build of torch.
+# Idempotent: a second run only checks that everything is installed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+extras="${SB3_RSM_EXTRAS:-dev,zoo,peers,video}"
+if [ ! -x .venv/bin/python ]; then
+  python3 -m venv .venv
+fi
+stamp=".venv/.sb3_rsm_installed_${extras//,/_}"
+if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
+  .venv/bin/pip install -q --upgrade pip >/dev/null
+  # torch first, from the pinned CPU wheel, so no dependency can pull CUDA.
+  .venv/bin/pip install -q -c constraints.txt torch
+  .venv/bin/pip install -q -c constraints.txt -e ".[${extras}]"
+  touch "$stamp"
+fi
