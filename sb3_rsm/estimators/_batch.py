@@ -1,0 +1,115 @@
+"""Validated input of the gradient estimators: one batch of n trials at pi0.
+
+Shapes and symbols follow ``shared/spec/estimators.md`` (the contract): psi is
+(n, T, d), rewards (n, T), psi_cov (d, d) or (n, T, d, d), sensors (n, d_s).
+Everything is converted to float64 copies here, so no estimator can mutate
+what the caller passed in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+__all__ = ["OPTION_DEFAULTS", "Batch", "make_batch", "parse_options"]
+
+OPTION_DEFAULTS: dict[str, float] = {"ridge": 0.0, "sensor_ridge": 0.0, "sensor_penalty": 0.0, "gamma": 1.0}
+
+
+def parse_options(options: dict[str, object]) -> dict[str, float]:
+    """Return the full option set; unknown, negative or non-finite options are a ``ValueError``."""
+    unknown = sorted(set(options) - set(OPTION_DEFAULTS))
+    if unknown:
+        raise ValueError(f"unknown estimator option(s) {unknown}; valid options are {sorted(OPTION_DEFAULTS)}")
+    parsed = dict(OPTION_DEFAULTS)
+    for name, value in options.items():
+        try:
+            number = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            raise ValueError(f"option {name!r} must be a number, got {value!r}") from None
+        if not np.isfinite(number) or number < 0:
+            raise ValueError(f"option {name!r} must be finite and >= 0, got {value!r}")
+        parsed[name] = number
+    return parsed
+
+
+def _as_float_array(name: str, value: object, ndims: tuple[int, ...], shape_text: str) -> np.ndarray:
+    array = np.array(value, dtype=np.float64, copy=True)
+    if array.ndim not in ndims:
+        raise ValueError(f"{name} must have shape {shape_text}, got an array with ndim={array.ndim} (shape {array.shape})")
+    if not np.isfinite(array).all():
+        bad = tuple(int(k) for k in np.argwhere(~np.isfinite(array))[0])
+        raise ValueError(f"{name} contains non-finite values (first at index {bad})")
+    return array
+
+
+@dataclass(frozen=True)
+class Batch:
+    """n trials of T decisions each, with eligibilities, rewards and sensors (all float64)."""
+
+    psi: np.ndarray  # (n, T, d)  psi[i, t] = grad log p(a_t | o_t, pi) at pi0
+    rewards: np.ndarray  # (n, T)
+    psi_cov: np.ndarray  # (d, d) broadcast, or (n, T, d, d)
+    sensors: np.ndarray  # (n, d_s); d_s = 0 when the task has no sensors
+
+    @property
+    def n(self) -> int:
+        return self.psi.shape[0]
+
+    @property
+    def T(self) -> int:
+        return self.psi.shape[1]
+
+    @property
+    def d(self) -> int:
+        return self.psi.shape[2]
+
+    @property
+    def d_s(self) -> int:
+        return self.sensors.shape[1]
+
+    @cached_property
+    def returns(self) -> np.ndarray:
+        """f_t^(i) = sum_{u >= t} r_u^(i): the return-to-go, (n, T); f[:, 0] is the score."""
+        return np.cumsum(self.rewards[:, ::-1], axis=1)[:, ::-1]
+
+    @cached_property
+    def psi_to_go(self) -> np.ndarray:
+        """sum_{u >= t} psi_u^(i), (n, T, d): the eligibility of decision t and all later ones."""
+        return np.cumsum(self.psi[:, ::-1], axis=1)[:, ::-1]
+
+    @cached_property
+    def fisher(self) -> np.ndarray:
+        """F = sum_t mean_i Sigma_{i,t}: the analytic Fisher information of a whole trial, (d, d)."""
+        if self.psi_cov.ndim == 2:
+            return self.T * self.psi_cov
+        return self.psi_cov.mean(axis=0).sum(axis=0)
+
+    @cached_property
+    def empirical_fisher(self) -> np.ndarray:
+        """F_e = (1/n) sum_t Psi_t^T Psi_t, (d, d)."""
+        flat = self.psi.reshape(-1, self.d)
+        return flat.T @ flat / self.n
+
+
+def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None) -> Batch:
+    """Validate shapes and values and return a :class:`Batch` of float64 copies."""
+    psi_arr = _as_float_array("psi", psi, (3,), "(n, T, d)")
+    n, T, d = psi_arr.shape
+    if min(n, T, d) < 1:
+        raise ValueError(f"psi must have n, T, d >= 1, got shape {psi_arr.shape}")
+    rewards_arr = _as_float_array("rewards", rewards, (2,), "(n, T)")
+    if rewards_arr.shape != (n, T):
+        raise ValueError(f"rewards must have shape (n, T) = {(n, T)} to match psi, got {rewards_arr.shape}")
+    cov_arr = _as_float_array("psi_cov", psi_cov, (2, 4), "(d, d) or (n, T, d, d)")
+    if cov_arr.shape not in ((d, d), (n, T, d, d)):
+        raise ValueError(f"psi_cov must have shape {(d, d)} or {(n, T, d, d)} to match psi, got {cov_arr.shape}")
+    if sensors is None:
+        sensors_arr = np.zeros((n, 0))
+    else:
+        sensors_arr = _as_float_array("sensors", sensors, (2,), "(n, d_s)")
+        if sensors_arr.shape[0] != n:
+            raise ValueError(f"sensors must have shape (n, d_s) with n = {n} rows to match psi, got {sensors_arr.shape}")
+    return Batch(psi_arr, rewards_arr, cov_arr, sensors_arr)

@@ -1,0 +1,153 @@
+"""Every estimator of the contract, each next to the equation it implements.
+
+The RSM family are feature maps for the two generic steps in ``_steps``; the
+rest (REINFORCE, GPOMDP, the mean baseline and the sensor regression of
+Alg. 5.1) are a few lines each.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from sb3_rsm.estimators._batch import Batch
+from sb3_rsm.estimators._steps import (
+    GradientEstimate,
+    explained_fraction,
+    natural_rsm_step,
+    rsm_step,
+    sample_covariance_of_mean,
+    solve_min_norm,
+)
+
+Method = Callable[[Batch, dict[str, float]], GradientEstimate]
+
+
+def _mean_of_trials(per_trial: np.ndarray, explained: float = float("nan")) -> GradientEstimate:
+    return GradientEstimate(per_trial.mean(axis=0), sample_covariance_of_mean(per_trial), explained)
+
+
+def reinforce(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Eq. 2.3: g = (1/n) sum_i (sum_t psi_t^(i)) f^(i)."""
+    return _mean_of_trials(batch.psi.sum(axis=1) * batch.returns[:, :1])
+
+
+def gpomdp(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Eq. 2.11/2.12: g = (1/n) sum_i sum_t psi_t^(i) sum_{u >= t} gamma^(u-t) r_u^(i)."""
+    discount = opts["gamma"] ** np.arange(batch.T)
+    lags = np.subtract.outer(np.arange(batch.T), np.arange(batch.T))  # lags[u, t] = u - t
+    to_go = np.where(lags >= 0, discount[np.clip(lags, 0, None)], 0.0)  # to_go[u, t] = gamma^(u-t) for u >= t
+    discounted_returns = batch.rewards @ to_go
+    return _mean_of_trials(np.einsum("itd,it->id", batch.psi, discounted_returns))
+
+
+def mean_baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """g = (1/n) sum_t Psi_t^T (f_t - 1_n mean_i f_t^(i)): the per-decision average return as baseline."""
+    residuals = batch.returns - batch.returns.mean(axis=0)
+    return _mean_of_trials(np.einsum("itd,it->id", batch.psi, residuals), explained_fraction(batch.returns, residuals))
+
+
+# --- feature maps of the RSM family -------------------------------------------------------------
+
+
+def _decision_indicators(batch: Batch) -> np.ndarray:
+    """phi_t = e_t: one constant per decision (a time-varying baseline), (n, T, T)."""
+    return np.broadcast_to(np.eye(batch.T), (batch.n, batch.T, batch.T))
+
+
+def _no_features(batch: Batch) -> np.ndarray:
+    return np.zeros((batch.n, batch.T, 0))
+
+
+def _broadcast_sensors(batch: Batch) -> np.ndarray:
+    return np.broadcast_to(batch.sensors[:, None, :], (batch.n, batch.T, batch.d_s))
+
+
+def _linear_features(batch: Batch, with_sensors: bool) -> tuple[np.ndarray, np.ndarray]:
+    """phi_t = [e_t, sum_{u>=t} psi_u (, s)] and G = [0_{d x T}, F (, 0_{d x d_s})] (section 4.2.5)."""
+    blocks = [_decision_indicators(batch), batch.psi_to_go]
+    G = [np.zeros((batch.d, batch.T)), batch.fisher]
+    if with_sensors:
+        blocks.append(_broadcast_sensors(batch))
+        G.append(np.zeros((batch.d, batch.d_s)))
+    return np.concatenate(blocks, axis=2), np.hstack(G)
+
+
+def _ridge(size: int, opts: dict[str, float]) -> np.ndarray:
+    return opts["ridge"] * np.eye(size)
+
+
+def _sensor_prior(batch: Batch, opts: dict[str, float], psi: np.ndarray) -> np.ndarray:
+    """lambda I + lambda_S sum_t S^T Psi_t Psi_t^T S: shrinks sensor directions that track the eligibilities."""
+    cross = np.einsum("is,itd->tsd", batch.sensors, psi)  # S^T Psi_t for every t
+    return opts["sensor_ridge"] * np.eye(batch.d_s) + opts["sensor_penalty"] * np.einsum("tsd,tkd->sk", cross, cross)
+
+
+def baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9)."""
+    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
+
+
+def rsm(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3)."""
+    phi, G = _linear_features(batch, with_sensors=False)
+    return rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
+
+
+def rsm_sensor(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Alg. 5.2: the linear response surface augmented by the sensors, G padded with zeros."""
+    phi, G = _linear_features(batch, with_sensors=True)
+    prior = np.zeros((phi.shape[2],) * 2)
+    k = batch.T + batch.d
+    prior[:k, :k] = _ridge(k, opts)
+    prior[k:, k:] = _sensor_prior(batch, opts, batch.psi)
+    return rsm_step(batch, phi, G, prior)
+
+
+def natural(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Eq. 2.15 with the empirical Fisher: g = F_e^-1 (1/n) sum_t Psi_t^T f_t (the natural step, no features)."""
+    return natural_rsm_step(batch, _no_features(batch), np.zeros((batch.d, 0)), np.zeros((0, 0)))
+
+
+def natural_baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Natural RSM step with phi_t = e_t, G = 0."""
+    return natural_rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
+
+
+def natural_rsm(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Natural RSM step with the linear response surface of :func:`rsm` (Alg. 4.2/4.4)."""
+    phi, G = _linear_features(batch, with_sensors=False)
+    return natural_rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
+
+
+def natural_sensor(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+    """Alg. 5.1: regress the score on X = [Psi, 1_n, S]; the first d coefficients are the natural gradient."""
+    psi, score = batch.psi.sum(axis=1), batch.returns[:, 0]  # whole-trial eligibility and score
+    X = np.hstack([psi, np.ones((batch.n, 1)), batch.sensors])
+    prior = np.zeros((X.shape[1],) * 2)
+    prior[: batch.d, : batch.d] = _ridge(batch.d, opts)
+    prior[batch.d + 1 :, batch.d + 1 :] = _sensor_prior(batch, opts, psi[:, None, :])
+    normal_matrix = X.T @ X + prior
+    beta = solve_min_norm(normal_matrix, X.T @ score)
+    residuals = score - X @ beta
+    # Sandwich (HC0) covariance: beta is sum_i M^-1 x_i f_i, so its noise is sum_i M^-1 x_i e_i.
+    per_trial = solve_min_norm(normal_matrix, (X * residuals[:, None]).T).T[:, : batch.d]
+    explained = explained_fraction(score[:, None], residuals[:, None])
+    return GradientEstimate(beta[: batch.d], per_trial.T @ per_trial, explained)
+
+
+REGISTRY: dict[str, Method] = {
+    "reinforce": reinforce,
+    "gpomdp": gpomdp,
+    "mean_baseline": mean_baseline,
+    "baseline": baseline,
+    "rsm": rsm,
+    "natural": natural,
+    "natural_baseline": natural_baseline,
+    "natural_rsm": natural_rsm,
+    "natural_sensor": natural_sensor,
+    "rsm_sensor": rsm_sensor,
+}
+SENSOR_METHODS = frozenset({"natural_sensor", "rsm_sensor"})
+NATURAL_METHODS = frozenset({"natural", "natural_baseline", "natural_rsm", "natural_sensor"})
