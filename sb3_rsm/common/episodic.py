@@ -1,0 +1,385 @@
+"""The episodic policy-gradient base class every sb3-rsm algorithm shares.
+
+One update is one hill-climbing step of the thesis (section 3.2): draw
+``n_trials`` parameter vectors a ~ N(theta, Sigma_e) (one per trial, or one per
+decision), run them, estimate the gradient of the expected score with the
+chosen estimator, and step uphill.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
+from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
+from sb3_rsm.common.step_rules import STEP_RULES, ascent_direction, limit_step
+from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
+from sb3_rsm.estimators._batch import parse_options
+
+SelfEpisodic = TypeVar("SelfEpisodic", bound="EpisodicPolicyGradient")
+
+RESAMPLE_MODES = ("trial", "step")
+_MAX_LOGGED_PARAMS = 12  # per-parameter scalars in TensorBoard; beyond this only histograms
+
+
+class EpisodicPolicyGradient(OnPolicyAlgorithm):
+    """Hill-climbing on the expected score with Gaussian parameter exploration.
+
+    :param policy: ``"ConstantPolicy"``, ``"LinearPolicy"``, ``"MlpPolicy"`` or an :class:`EpisodicPolicy` subclass
+    :param env: the environment (one episode is one trial) or its registered id
+    :param estimator: which gradient estimator of :mod:`sb3_rsm.estimators` to use (see ``estimators``)
+    :param n_trials: trials per update (the thesis's n); gathered across the VecEnv's sub-environments
+    :param learning_rate: step size (``float | Schedule``); for ``step_rule="normalized"`` it is the step
+        length in exploration-std units
+    :param exploration_std: the diagonal of Sigma_e^(1/2): a float or one value per policy parameter
+    :param step_rule: ``"sgd"`` (theta += lr g, the thesis), ``"normalized"`` or ``"adam"``
+    :param max_step: optional trust region: no update moves theta by more than this many exploration stds
+    :param resample: ``"trial"`` draws one parameter vector per trial (T = 1 decision); ``"step"`` draws a
+        new one at every environment step, each step a decision (the time-variant estimators apply)
+    :param ridge: Lambda_rho = ridge * I (RSM family) and Lambda_g (``natural_sensor``)
+    :param sensor_ridge: lambda, the prior on the sensor coefficients
+    :param sensor_penalty: lambda_S, the penalty on sensor directions correlated with the eligibilities
+    :param gamma: discount of ``gpomdp``
+    :param std_learning_rate: if > 0, adapt log Sigma_e^(1/2) with this step size (PGPE-style
+        likelihood-ratio step on the log-std, score-normalised); 0 keeps the exploration fixed
+    :param stats_window_size: window for the rollout logging averages
+    :param tensorboard_log: TensorBoard log directory (None: no logging)
+    :param policy_kwargs: extra arguments of the policy (``initial_mean``, ``net_arch``, ...)
+    :param verbose: 0 silent, 1 training info
+    :param seed: seed of the exploration noise and of torch / numpy
+    :param device: torch device (the controllers are tiny: CPU is the right choice)
+    :param monitor_wrapper: wrap the environment in a ``Monitor``
+    :param _init_setup_model: build the model at construction
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "ConstantPolicy": ConstantPolicy,
+        "LinearPolicy": LinearPolicy,
+        "MlpPolicy": MlpPolicy,
+    }
+    estimators: ClassVar[tuple[str, ...]] = ()
+    default_estimator: ClassVar[str] = ""
+    policy: EpisodicPolicy
+
+    def __init__(
+        self,
+        policy: str | type[EpisodicPolicy],
+        env: GymEnv | str,
+        estimator: str | None = None,
+        n_trials: int = 5,
+        learning_rate: float | Schedule = 0.1,
+        exploration_std: float | np.ndarray | list[float] = 1.0,
+        step_rule: str = "normalized",
+        max_step: float | None = None,
+        resample: str = "trial",
+        ridge: float = 0.0,
+        sensor_ridge: float = 0.0,
+        sensor_penalty: float = 0.0,
+        gamma: float = 1.0,
+        std_learning_rate: float = 0.0,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "cpu",
+        monitor_wrapper: bool = True,
+        _init_setup_model: bool = True,
+    ):
+        self.estimator = self.default_estimator if estimator is None else estimator
+        if self.estimator not in self.estimators:
+            raise ValueError(f"estimator: {type(self).__name__} offers {self.estimators}, got {estimator!r}")
+        if not isinstance(n_trials, int | np.integer) or n_trials < 1:
+            raise ValueError(f"n_trials must be a positive integer, got {n_trials!r}")
+        if step_rule not in STEP_RULES:
+            raise ValueError(f"step_rule must be one of {STEP_RULES}, got {step_rule!r}")
+        if resample not in RESAMPLE_MODES:
+            raise ValueError(f"resample must be one of {RESAMPLE_MODES}, got {resample!r}")
+        if max_step is not None and not (np.isfinite(max_step) and max_step > 0):
+            raise ValueError(f"max_step must be a positive number or None, got {max_step!r}")
+        if not (np.isfinite(std_learning_rate) and std_learning_rate >= 0):
+            raise ValueError(f"std_learning_rate must be >= 0, got {std_learning_rate!r}")
+        if np.any(~np.isfinite(np.asarray(exploration_std, dtype=float))) or np.any(np.asarray(exploration_std) <= 0):
+            raise ValueError(f"exploration_std must be positive and finite, got {exploration_std!r}")
+        self.estimator_options = parse_options(
+            dict(ridge=ridge, sensor_ridge=sensor_ridge, sensor_penalty=sensor_penalty, gamma=gamma)
+        )
+        self.n_trials = int(n_trials)
+        self.exploration_std = exploration_std
+        self.step_rule = step_rule
+        self.max_step = max_step
+        self.resample = resample
+        self.std_learning_rate = float(std_learning_rate)
+        self._exploration_rng: np.random.Generator | None = None
+        self._trial_in_progress = False
+        self._n_updates = 0
+        self._n_trials_total = 0
+
+        policy_kwargs = dict(policy_kwargs or {})
+        policy_kwargs.setdefault("exploration_std", exploration_std)
+        if step_rule == "adam":
+            policy_kwargs.setdefault("optimizer_class", th.optim.Adam)
+        super().__init__(
+            policy,  # type: ignore[arg-type]
+            env,
+            learning_rate=learning_rate,
+            n_steps=1,  # unused: a rollout lasts until n_trials trials are complete
+            gamma=gamma,
+            gae_lambda=1.0,
+            ent_coef=0.0,
+            vf_coef=0.0,
+            max_grad_norm=np.inf,
+            use_sde=False,
+            sde_sample_freq=-1,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            monitor_wrapper=monitor_wrapper,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+            supported_action_spaces=(spaces.Box,),
+        )
+        if _init_setup_model:
+            self._setup_model()
+
+    # --- set-up --------------------------------------------------------------------------------
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        if self._exploration_rng is None:  # a loaded model keeps its saved generator
+            self.set_random_seed(self.seed)
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space, self.action_space, self.lr_schedule, **self.policy_kwargs
+        ).to(self.device)
+        self.sensor_dim = self._env_sensor_dim()
+        self._check_trial_count()
+        self.trial_buffer = TrialBuffer(self.n_trials, self.policy.n_params)
+        self.rollout_buffer = None  # type: ignore[assignment]
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        super().set_random_seed(seed)
+        self._exploration_rng = np.random.default_rng(seed)
+
+    def _env_sensor_dim(self) -> int | None:
+        """d_s from the environment's ``sensor_dim`` attribute (None when it does not declare one)."""
+        if self.env is None:
+            return getattr(self, "sensor_dim", None)
+        try:
+            dims = set(self.env.get_attr("sensor_dim"))
+        except AttributeError:
+            return None
+        if len(dims) != 1:
+            raise ValueError(f"env: sub-environments disagree on sensor_dim: {sorted(dims)}")
+        return int(dims.pop())
+
+    def _decisions_per_trial(self) -> int | None:
+        if self.resample == "trial":
+            return 1
+        if self.env is None:
+            return None
+        try:
+            return int(self.env.get_attr("decisions_per_trial")[0])
+        except AttributeError:
+            return None
+
+    def _check_trial_count(self) -> None:
+        if self.estimator in SENSOR_METHODS and not self.sensor_dim:
+            raise ValueError(
+                f"estimator {self.estimator!r} needs sensor data, but the environment declares no sensors "
+                "(no positive `sensor_dim` attribute with features in info['sensors'])"
+            )
+        T = self._decisions_per_trial()
+        if T is None:  # unknown until the first trials: estimate() checks again
+            return
+        needed = min_trials(self.estimator, T, self.policy.n_params, self.sensor_dim or 0, **self.estimator_options)
+        if self.n_trials < needed:
+            raise ValueError(
+                f"n_trials={self.n_trials} is too few for estimator {self.estimator!r} with d={self.policy.n_params} "
+                f"parameters, T={T} decisions and d_s={self.sensor_dim or 0} sensors: it needs at least {needed}"
+            )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "trial_buffer"]
+
+    # --- collecting trials ----------------------------------------------------------------------
+
+    def _draw(self, n: int) -> np.ndarray:
+        """n exploration perturbations epsilon ~ N(0, Sigma_e), (n, d)."""
+        assert self._exploration_rng is not None
+        return self._exploration_rng.standard_normal((n, self.policy.n_params)) * self.policy.exploration_std
+
+    def collect_rollouts(
+        self,
+        env: VecEnv,
+        callback: BaseCallback,
+        rollout_buffer: RolloutBuffer,
+        n_rollout_steps: int,
+    ) -> bool:
+        """Run trials until ``n_trials`` are complete; every trial in the buffer is whole and on-policy."""
+        del rollout_buffer, n_rollout_steps
+        if self._trial_in_progress:  # trials cut off by the last update belong to the old policy
+            self._last_obs = env.reset()  # type: ignore[assignment]
+        self.trial_buffer.reset()
+        self.policy.set_training_mode(False)
+        theta, std = self.policy.mean, self.policy.exploration_std
+        inv_var = std**-2
+        self.trial_buffer.psi_cov = np.diag(inv_var)
+        recorders = [TrialRecorder() for _ in range(env.num_envs)]
+        epsilons = self._draw(env.num_envs)
+        for recorder, eps in zip(recorders, epsilons, strict=True):
+            recorder.decide(eps * inv_var)
+        callback.on_rollout_start()
+        while not self.trial_buffer.full:
+            actions = self.policy.perturbed_actions(self._last_obs, theta + epsilons)  # type: ignore[arg-type]
+            clipped = np.clip(actions, self.action_space.low, self.action_space.high)  # type: ignore[attr-defined]
+            new_obs, rewards, dones, infos = env.step(clipped)
+            self.num_timesteps += env.num_envs
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+            self._update_info_buffer(infos, dones)
+            for j in range(env.num_envs):
+                _check_finite("reward", rewards[j], self._n_trials_total + self.trial_buffer.size, j)
+                recorders[j].reward(float(rewards[j]))
+                if dones[j]:
+                    self._finish_trial(recorders[j], infos[j], j)
+                    recorders[j] = TrialRecorder()
+                if dones[j] or self.resample == "step":
+                    epsilons[j] = self._draw(1)[0]
+                    recorders[j].decide(epsilons[j] * inv_var)
+            self._last_obs = new_obs  # type: ignore[assignment]
+        self._trial_in_progress = any(r.env_steps > 0 for r in recorders)
+        callback.update_locals(locals())
+        callback.on_rollout_end()
+        return True
+
+    def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int) -> None:
+        sensors = np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1)
+        trial = self._n_trials_total + self.trial_buffer.size
+        _check_finite("info['sensors']", sensors, trial, env_index)
+        if self.sensor_dim is not None and sensors.size != self.sensor_dim:
+            raise ValueError(
+                f"trial {trial} (env {env_index}): info['sensors'] has {sensors.size} features, "
+                f"the environment declared sensor_dim={self.sensor_dim}"
+            )
+        if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
+            self.trial_buffer.add(recorder, sensors)
+
+    # --- the update ---------------------------------------------------------------------------
+
+    def train(self) -> None:
+        """One hill-climbing step from the trials in the buffer."""
+        psi, rewards, sensors = self.trial_buffer.arrays()
+        uses_sensors = self.estimator in SENSOR_METHODS
+        stats = estimate_with_stats(
+            self.estimator,
+            psi,
+            rewards,
+            self.trial_buffer.psi_cov,
+            sensors if uses_sensors else None,
+            **self.estimator_options,
+        )
+        std = self.policy.exploration_std
+        old_theta = self.policy.mean
+        direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
+        self._update_learning_rate(self.policy.optimizer)
+        self.policy.optimizer.zero_grad()
+        for param, grad in zip(self.policy.controller.parameters(), self._unflatten_list(-direction), strict=True):
+            param.grad = grad
+        self.policy.optimizer.step()
+        step = limit_step(self.policy.mean - old_theta, std, self.max_step)
+        if not np.all(np.isfinite(step)):
+            warnings.warn(f"update {self._n_updates}: non-finite step skipped; the policy is unchanged", stacklevel=2)
+            step = np.zeros_like(step)
+        self.policy.set_mean(old_theta + step)
+        if self.std_learning_rate > 0:
+            self._adapt_exploration(psi, rewards)
+        self._n_updates += 1
+        self._n_trials_total += self.trial_buffer.size
+        self._log_update(stats, direction, step, std)
+
+    def _unflatten_list(self, vector: np.ndarray) -> list[th.Tensor]:
+        tensors, start = [], 0
+        for param in self.policy.controller.parameters():
+            size = param.numel()
+            tensors.append(th.as_tensor(vector[start : start + size], dtype=param.dtype).reshape(param.shape))
+            start += size
+        return tensors
+
+    def _adapt_exploration(self, psi: np.ndarray, rewards: np.ndarray) -> None:
+        """log-std ascent with the eligibility of log sigma, (eps/sigma)^2 - 1, and a mean baseline."""
+        std = self.policy.exploration_std
+        eps_over_std = psi * std  # psi = eps / sigma^2, so psi * sigma = eps / sigma
+        scores = rewards.sum(axis=1)
+        advantage = (scores - scores.mean()) / (scores.std() + 1e-12)
+        log_std_eligibility = (eps_over_std**2 - 1).sum(axis=1)  # decisions of a trial add up
+        step = self.std_learning_rate * (advantage[:, None] * log_std_eligibility).mean(axis=0)
+        self.policy.set_exploration_std(std * np.exp(np.clip(step, -0.5, 0.5)))
+
+    def _log_update(self, stats: Any, direction: np.ndarray, step: np.ndarray, std: np.ndarray) -> None:
+        scores = self.trial_buffer.scores
+        self.logger.record("rollout/score_mean", float(scores.mean()))
+        self.logger.record("rollout/score_std", float(scores.std()))
+        self.logger.record("rollout/trials", self._n_trials_total)
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/learning_rate", self.lr_schedule(self._current_progress_remaining))
+        self.logger.record("train/grad_norm", float(np.linalg.norm(stats.gradient)))
+        self.logger.record("train/grad_std", float(np.sqrt(max(np.trace(stats.covariance), 0.0))))
+        if np.isfinite(stats.explained_variance):
+            self.logger.record("train/explained_variance", float(stats.explained_variance))
+        self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
+        mean, new_std = self.policy.mean, self.policy.exploration_std
+        self.logger.record("policy/exploration_std_mean", float(new_std.mean()))
+        if mean.size <= _MAX_LOGGED_PARAMS:
+            for k in range(mean.size):
+                self.logger.record(f"policy/mean_{k}", float(mean[k]))
+        self.logger.record("policy/mean_hist", th.as_tensor(mean), exclude=("stdout", "log", "json", "csv"))
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: Any = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ) -> tuple[int, BaseCallback]:
+        if reset_num_timesteps or self._last_obs is None:  # the environments are reset: no trial is running
+            self._trial_in_progress = False
+        return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+
+    def learn(
+        self: SelfEpisodic,
+        total_timesteps: int,
+        callback: Any = None,
+        log_interval: int = 1,
+        tb_log_name: str = "",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfEpisodic:
+        """Train for ``total_timesteps`` environment steps (a one-step trial counts one)."""
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name or type(self).__name__,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+
+def _check_finite(name: str, value: Any, trial: int, env_index: int) -> None:
+    if not np.all(np.isfinite(value)):
+        raise ValueError(f"trial {trial} (env {env_index}): {name} is not finite ({value!r}); the policy was left unchanged")

@@ -1,0 +1,3 @@
+from sb3_rsm.natural.natural_pg import NaturalPG
+
+__all__ = ["NaturalPG"]

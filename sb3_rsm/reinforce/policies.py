@@ -1,0 +1,3 @@
+from sb3_rsm.common.policies import ConstantPolicy, LinearPolicy, MlpPolicy
+
+__all__ = ["ConstantPolicy", "LinearPolicy", "MlpPolicy"]

@@ -1,0 +1,3 @@
+from sb3_rsm.rsm.rsm import RSM
+
+__all__ = ["RSM"]
