@@ -1,0 +1,63 @@
+"""A native SB3 ``VecEnv`` that simulates its sub-environments' segments together in one ``mujoco.rollout`` call.
+
+:class:`BatchedRolloutVecEnv` behaves exactly like SB3's ``DummyVecEnv`` over the same environments and seeds
+(same observations, rewards, dones, infos, auto-reset with ``terminal_observation``), because it *is* a
+``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (on
+``nthread`` threads, without the GIL) and hands each environment its result; the ordinary per-environment
+``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The sub-environments must be
+(wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of equal sizes.
+
+Use it wherever SB3 takes a ``VecEnv``, e.g.
+``make_vec_env("Dart1-v0", n_envs=12, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": 2})``.
+"""
+
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
+
+from envs._mujoco.rollout import BatchRollout
+from envs._mujoco.segment_env import SegmentMujocoEnv
+
+__all__ = ["BatchedRolloutVecEnv"]
+
+
+class BatchedRolloutVecEnv(DummyVecEnv):
+    """``DummyVecEnv`` semantics, one batched MuJoCo rollout per ``step``.
+
+    :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
+    :param nthread: rollout threads (0 or 1: the calling thread).
+    """
+
+    def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1) -> None:
+        super().__init__(env_fns)
+        self.tasks: list[SegmentMujocoEnv] = [env.unwrapped for env in self.envs]  # type: ignore[misc]
+        for task in self.tasks:
+            if not isinstance(task, SegmentMujocoEnv):
+                raise TypeError(f"{type(task).__name__} is not a SegmentMujocoEnv")
+        self.nthread = int(nthread)
+        self._runner = BatchRollout(self.tasks[0].model, nthread=self.nthread)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        """Plan all segments, roll them out together, then step each environment on its own result."""
+        plans = [task.prepare_segment(action) for task, action in zip(self.tasks, self.actions, strict=True)]
+        warmstarts = [task.segment_warmstart() for task in self.tasks]
+        if all(w is None for w in warmstarts):
+            warm = None
+        else:
+            nv = self.tasks[0].model.nv
+            warm = np.stack([np.zeros(nv) if w is None else w for w in warmstarts])
+        states, sensordata = self._runner.run(
+            np.stack([p[0] for p in plans]), [p[1] for p in plans], warmstarts=warm, models=[t.model for t in self.tasks]
+        )
+        for task, plan, s, sd in zip(self.tasks, plans, states, sensordata, strict=True):
+            n = len(plan[1])
+            task.provide_rollout(s[:n], sd[:n])
+        return super().step_wait()
+
+    def close(self) -> None:
+        """Close the environments and the rollout pool."""
+        super().close()
+        self._runner.close()

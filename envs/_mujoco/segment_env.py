@@ -1,0 +1,153 @@
+"""Base class for MuJoCo tasks whose every ``step`` is one open-loop simulation segment.
+
+In the thesis's tasks the action fixes the controller's whole plan for a while: a dart trial, or a 0.3 s segment
+of a quadruped trial. Such a segment is simulated by ``mujoco.rollout`` in C, and the environment only works in
+Python before (plan) and after (read out). A subclass implements
+
+* :meth:`SegmentMujocoEnv.plan_segment` ``(action) -> (initial_state, control)``: the full physics state the
+  segment starts from (``mjSTATE_FULLPHYSICS``) and its control sequence ``(T, nu)``, row ``t`` applied during
+  step ``t``. All of the segment's environment noise is drawn here, from ``self.np_random``, and whatever
+  :meth:`finish_segment` needs is kept on ``self``.
+* :meth:`SegmentMujocoEnv.finish_segment` ``(states, sensordata) -> (obs, reward, terminated, truncated, info)``:
+  reads the rollout's ``(T, nstate)`` states after each step (and sensor values) and returns the usual tuple.
+* optionally :meth:`SegmentMujocoEnv.segment_warmstart` (``qacc_warmstart`` for the segment; default zeros).
+
+``step`` is then plan -> one rollout -> finish. :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv` runs
+the same plan and finish for every sub-environment around ONE batched rollout; it hands each environment its
+slice through :meth:`prepare_segment` / :meth:`provide_rollout`, and the environment's own ``step`` (called
+through any wrappers, e.g. ``Monitor``) uses it if it receives the action it was prepared with. If a wrapper
+changed the action, the random generator is rewound and the segment re-planned and simulated alone, so the
+result is always what the unbatched environment would produce.
+"""
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from envs._mujoco.rollout import BatchRollout, StateLayout
+
+__all__ = ["SegmentMujocoEnv"]
+
+
+class SegmentMujocoEnv(gym.Env):
+    """A Gymnasium environment stepping open-loop MuJoCo segments (see the module docstring).
+
+    :param model: the compiled model.
+    :param render_mode: ``None`` or ``"rgb_array"`` (offscreen).
+    :param width: image width for rendering.
+    :param height: image height for rendering.
+    :param camera: camera name or id for rendering (``-1``: the free camera).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 360,
+        camera: str | int = -1,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.layout = StateLayout(model)
+        self.render_mode = render_mode
+        self._width, self._height, self._camera = width, height, camera
+        self._renderer: mujoco.Renderer | None = None
+        self._runner = BatchRollout(model, nthread=0)
+        self._pending: tuple[np.ndarray, Any, np.ndarray, np.ndarray] | None = None
+
+    # ----------------------------------------------------------------------------------------------- subclass API
+    def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Draw the segment's noise and return ``(initial_state, control)``; see the module docstring."""
+        raise NotImplementedError
+
+    def finish_segment(
+        self, states: np.ndarray, sensordata: np.ndarray
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Turn the segment's ``(T, nstate)`` states and ``(T, nsensordata)`` sensor values into a step result."""
+        raise NotImplementedError
+
+    def segment_warmstart(self) -> np.ndarray | None:
+        """``qacc_warmstart`` the segment starts with (``None``: zeros)."""
+        return None
+
+    # ------------------------------------------------------------------------------------------------- stepping
+    def validate_action(self, action: Any) -> np.ndarray:
+        """The action as a float64 array of the action space's shape; ``ValueError`` if it has non-finite entries."""
+        action = np.asarray(action, dtype=np.float64)
+        if action.size != int(np.prod(self.action_space.shape)):
+            raise ValueError(f"expected an action of shape {self.action_space.shape}, got {action.shape}")
+        action = action.reshape(self.action_space.shape)
+        if not np.isfinite(action).all():
+            raise ValueError(f"the action must be finite, got {action}")
+        return action
+
+    def prepare_segment(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Plan the segment for a batched rollout; the next :meth:`step` with this action will use its result."""
+        action = self.validate_action(action)
+        rng_state = self.np_random.bit_generator.state
+        initial_state, control = self.plan_segment(action)
+        self._pending = (action, rng_state, None, None)
+        return initial_state, control
+
+    def provide_rollout(self, states: np.ndarray, sensordata: np.ndarray) -> None:
+        """Hand over the batched rollout's result for the prepared segment."""
+        if self._pending is None:
+            raise RuntimeError("provide_rollout() without prepare_segment()")
+        action, rng_state = self._pending[0], self._pending[1]
+        self._pending = (action, rng_state, states, sensordata)
+
+    def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Plan, simulate and read out one segment (or read out a prepared batched one)."""
+        action = self.validate_action(action)
+        pending, self._pending = self._pending, None
+        if pending is not None and pending[2] is not None and np.array_equal(pending[0], action):
+            states, sensordata = pending[2], pending[3]
+        else:
+            if pending is not None:  # a wrapper changed the action: plan again from the same noise
+                self.np_random.bit_generator.state = pending[1]
+            initial_state, control = self.plan_segment(action)
+            warmstart = self.segment_warmstart()
+            states, sensordata = self._runner.run(
+                initial_state[None], [control], warmstarts=None if warmstart is None else warmstart[None]
+            )
+            states, sensordata = states[0], sensordata[0]
+        return self.finish_segment(states, sensordata)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Seed the generator (when ``seed`` is given) and drop any prepared segment; subclasses add the rest."""
+        super().reset(seed=seed, options=options)
+        self._pending = None
+        return np.zeros(0), {}
+
+    # ------------------------------------------------------------------------------------------------ rendering
+    def render_posture(self, qpos: np.ndarray | None = None, mocap_pos: np.ndarray | None = None) -> np.ndarray:
+        """An RGB image ``(height, width, 3)`` of ``qpos`` (default: the current posture), offscreen."""
+        if qpos is not None:
+            self.data.qpos[:] = qpos
+        if mocap_pos is not None:
+            self.data.mocap_pos[:] = mocap_pos
+        mujoco.mj_forward(self.model, self.data)
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, height=self._height, width=self._width)
+        self._renderer.update_scene(self.data, camera=self._camera)
+        return self._renderer.render()
+
+    def render(self) -> np.ndarray | None:
+        """The current posture as an RGB array in ``"rgb_array"`` mode, else ``None``."""
+        if self.render_mode != "rgb_array":
+            return None
+        return self.render_posture()
+
+    def close(self) -> None:
+        """Release the renderer and the rollout pool."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self._runner.close()

@@ -1,0 +1,127 @@
+"""Sensor encodings for motor control (Lawrence 2009, section 5.3): velocity prediction errors and RBF projections.
+
+A good encoding is uncorrelated with the exploration noise (the agent's own choice of action) and correlated with
+the score perturbations the environment's noise causes. The velocity prediction error removes the expected effect
+of the agent's own command from the sensed motion (eq. 5.8):
+
+    e_t = v~_t - (v~_{t-1} + a^(x~_{t-1}, v~_{t-1}, u_{t-1}) dt),
+
+where ``x~`` are the sensed (noisy) joint angles, ``v~`` velocities estimated from them, ``u`` the commanded
+noise-free torques and ``a^`` a :class:`~envs._mujoco.dynamics.JointDynamics` model. Each joint's curve is then
+reduced to a few numbers by dot products with Gaussian radial basis functions evenly spaced in time (section
+5.3.3); with unit-peak Gaussians a feature is the velocity error accumulated under its bump (rad/s), which does not
+depend on the sampling rate.
+"""
+
+import numpy as np
+from scipy.signal import savgol_filter
+
+from envs._mujoco.dynamics import JointDynamics
+
+__all__ = ["GaussianRBFs", "SavitzkyGolayDifferentiator", "VelocityErrorEncoder", "velocity_prediction_error"]
+
+
+class SavitzkyGolayDifferentiator:
+    """Velocities from sampled positions by a Savitzky-Golay filter (local polynomial least squares).
+
+    The filter is linear, so for each trajectory length its matrix is built once and then applied by one product.
+
+    :param dt: sampling interval (s).
+    :param window: odd number of samples in the local fit.
+    :param polyorder: degree of the local polynomial.
+    """
+
+    def __init__(self, dt: float, window: int = 9, polyorder: int = 2) -> None:
+        if window % 2 != 1 or window <= polyorder:
+            raise ValueError(f"window must be odd and larger than polyorder, got {window}, {polyorder}")
+        self.dt, self.window, self.polyorder = float(dt), int(window), int(polyorder)
+        self._matrices: dict[int, np.ndarray] = {}
+
+    def matrix(self, n_samples: int) -> np.ndarray:
+        """The ``(T, T)`` differentiation matrix for ``T`` samples."""
+        if n_samples not in self._matrices:
+            window = min(self.window, n_samples if n_samples % 2 == 1 else n_samples - 1)
+            if window <= self.polyorder:
+                raise ValueError(f"{n_samples} samples are too few for a degree-{self.polyorder} fit")
+            eye = np.eye(n_samples)
+            self._matrices[n_samples] = savgol_filter(eye, window, self.polyorder, deriv=1, delta=self.dt, axis=0)
+        return self._matrices[n_samples]
+
+    def __call__(self, q: np.ndarray) -> np.ndarray:
+        """Velocities ``(..., T, n)`` from positions ``(..., T, n)``."""
+        return self.matrix(q.shape[-2]) @ q
+
+
+def velocity_prediction_error(q: np.ndarray, v: np.ndarray, tau: np.ndarray, dynamics: JointDynamics, dt: float) -> np.ndarray:
+    """Eq. 5.8's difference between sensed and predicted velocity at each sample.
+
+    :param q: sensed positions ``(..., T, n)``.
+    :param v: sensed (estimated) velocities ``(..., T, n)``.
+    :param tau: commanded torques ``(..., T, n)``; row ``t`` acts from sample ``t`` to ``t + 1``.
+    :param dynamics: the acceleration model.
+    :param dt: sampling interval (s).
+    :return: errors ``(..., T, n)``; the first row, which has no prediction, is zero.
+    """
+    acc = dynamics.acceleration(q[..., :-1, :], v[..., :-1, :], tau[..., :-1, :])
+    err = np.zeros_like(v)
+    err[..., 1:, :] = v[..., 1:, :] - v[..., :-1, :] - acc * dt
+    return err
+
+
+class GaussianRBFs:
+    """Unit-peak Gaussian bumps in time, ``exp(-(t - c_k)^2 / (2 w^2))``.
+
+    :param centres: bump centres (s).
+    :param width: standard deviation ``w`` of every bump (s).
+    """
+
+    def __init__(self, centres: np.ndarray, width: float) -> None:
+        self.centres = np.asarray(centres, dtype=np.float64)
+        self.width = float(width)
+
+    @classmethod
+    def evenly_spaced(cls, duration: float, n_rbf: int, width_factor: float = 0.5) -> "GaussianRBFs":
+        """``n_rbf`` centres at the middles of equal slices of ``[0, duration]``, width ``width_factor`` slices."""
+        spacing = duration / n_rbf
+        return cls(spacing * (np.arange(n_rbf) + 0.5), width_factor * spacing)
+
+    @property
+    def n_rbf(self) -> int:
+        """Number of bumps."""
+        return len(self.centres)
+
+    def basis(self, times: np.ndarray) -> np.ndarray:
+        """``(T, k)`` bump values at the sample times."""
+        return np.exp(-0.5 * ((np.asarray(times)[:, None] - self.centres[None, :]) / self.width) ** 2)
+
+    def project(self, curves: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Dot products of each curve with each bump: ``(..., T, n) -> (..., n * k)``, joint-major."""
+        proj = np.swapaxes(curves, -1, -2) @ self.basis(times)
+        return proj.reshape(*proj.shape[:-2], -1)
+
+
+class VelocityErrorEncoder:
+    """Sensed joint angles and commanded torques -> RBF projections of the velocity prediction errors.
+
+    :param dynamics: acceleration model (regression or exact).
+    :param rbfs: the time bumps.
+    :param differentiator: velocity estimator for the sensed angles.
+    """
+
+    def __init__(self, dynamics: JointDynamics, rbfs: GaussianRBFs, differentiator: SavitzkyGolayDifferentiator) -> None:
+        self.dynamics, self.rbfs, self.differentiator = dynamics, rbfs, differentiator
+
+    @property
+    def dim(self) -> int:
+        """Number of features."""
+        return self.dynamics.n_joints * self.rbfs.n_rbf
+
+    def errors(self, q_sensed: np.ndarray, tau_cmd: np.ndarray) -> np.ndarray:
+        """The per-sample velocity prediction errors ``(..., T, n)``."""
+        v_sensed = self.differentiator(q_sensed)
+        return velocity_prediction_error(q_sensed, v_sensed, tau_cmd, self.dynamics, self.differentiator.dt)
+
+    def encode(self, q_sensed: np.ndarray, tau_cmd: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Features ``(..., n * k)`` and the error curves ``(..., T, n)`` they summarise."""
+        err = self.errors(q_sensed, tau_cmd)
+        return self.rbfs.project(err, times), err
