@@ -1,0 +1,141 @@
+"""Sensor encodings of the quadruped (Lawrence 2009, section 5.3): foot forces and velocity prediction errors.
+
+Both encodings reduce a whole trial's curves to a few numbers by Gaussian RBFs evenly spaced over the 3-s trial
+(section 5.3.3; the shared :class:`~envs._mujoco.sensors.GaussianRBFs`):
+
+* ``"feet"`` (default; the encoding the thesis used for its quadruped results, section 5.5): the upward contact
+  force on each foot, averaged under each bump and divided by the robot's weight (so a foot carrying a quarter of
+  the weight on average scores 0.25): ``4 * n_rbf`` numbers.
+* ``"vpe"``: the velocity prediction error of eq. 5.8 of every joint, accumulated under each bump (rad/s): ``16 *
+  n_rbf`` numbers. The dynamics are the shared eq. 5.7 regression, fitted once per process to states the robot
+  visits (:func:`regression_dynamics`), with the torso held level: the model never sees the torso's absolute
+  rotation, as in the thesis.
+* ``"feet+vpe"``: both.
+
+In a multi-decision trial each step reports the projection of the data sensed so far (a bump's sum runs only
+over the samples seen), so the terminal step carries the complete encoding.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import mujoco
+import numpy as np
+
+from envs._mujoco.dynamics import RegressionDynamics
+from envs._mujoco.rollout import BatchRollout
+from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
+from envs.quadruped.model import JOINT_NAMES, LEGS
+
+__all__ = ["ENCODINGS", "FootForceEncoder", "TrialEncoder", "regression_dynamics"]
+
+ENCODINGS: tuple[str, ...] = ("feet", "vpe", "feet+vpe")
+
+
+class FootForceEncoder:
+    """Foot-force curves -> their weight-normalised averages under each RBF.
+
+    :param rbfs: the time bumps.
+    :param times: ``(T,)`` sample times of a whole trial (normalisation uses all of them).
+    :param weight: the robot's weight (N).
+    """
+
+    def __init__(self, rbfs: GaussianRBFs, times: np.ndarray, weight: float) -> None:
+        self.rbfs = rbfs
+        self._basis = rbfs.basis(times)
+        self._scale = 1.0 / (weight * self._basis.sum(axis=0))
+
+    @property
+    def dim(self) -> int:
+        """Number of features."""
+        return len(LEGS) * self.rbfs.n_rbf
+
+    def encode(self, forces: np.ndarray) -> np.ndarray:
+        """Features (foot-major) of the first ``len(forces)`` samples ``(t, 4)`` of the trial."""
+        proj = forces.T @ self._basis[: len(forces)] * self._scale
+        return proj.reshape(-1)
+
+
+class TrialEncoder:
+    """The ``info["sensors"]`` vector of a trial from its raw streams.
+
+    :param encoding: one of :data:`ENCODINGS`.
+    :param n_rbf: bumps per curve.
+    :param model: the quadruped model.
+    :param force_times: ``(T,)`` times of the foot-force samples of a whole trial.
+    """
+
+    def __init__(self, encoding: str, n_rbf: int, model: mujoco.MjModel, force_times: np.ndarray) -> None:
+        if encoding not in ENCODINGS:
+            raise ValueError(f"sensor_encoding must be one of {ENCODINGS}, got {encoding!r}")
+        if n_rbf < 1:
+            raise ValueError(f"n_rbf must be positive, got {n_rbf}")
+        duration = model.opt.timestep * len(force_times)
+        rbfs = GaussianRBFs.evenly_spaced(duration, n_rbf)
+        self.feet = None
+        self.vpe = None
+        if "feet" in encoding:
+            weight = float(model.body_subtreemass[1]) * float(-model.opt.gravity[2])
+            self.feet = FootForceEncoder(rbfs, force_times, weight)
+        if "vpe" in encoding:
+            self.vpe = VelocityErrorEncoder(regression_dynamics(), rbfs, SavitzkyGolayDifferentiator(model.opt.timestep))
+
+    @property
+    def dim(self) -> int:
+        """Number of features."""
+        return (self.feet.dim if self.feet else 0) + (self.vpe.dim if self.vpe else 0)
+
+    def encode(self, forces: np.ndarray, q_sensed: np.ndarray, tau_cmd: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """Features of the samples seen so far.
+
+        :param forces: ``(t, 4)`` foot forces (N).
+        :param q_sensed: ``(t + 1, 16)`` sensed joint angles, from the trial's start.
+        :param tau_cmd: ``(t + 1, 16)`` commanded torques; row ``k`` acts from sample ``k`` to ``k + 1``.
+        :param times: ``(t + 1,)`` times of the joint samples.
+        """
+        parts = []
+        if self.feet is not None:
+            parts.append(self.feet.encode(forces))
+        if self.vpe is not None:
+            if len(q_sensed) > self.vpe.differentiator.window:
+                parts.append(self.vpe.encode(q_sensed, tau_cmd, times)[0])
+            else:
+                parts.append(np.zeros(self.vpe.dim))
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+
+@lru_cache(maxsize=1)
+def regression_dynamics(n_samples: int = 3000, seed: int = 0) -> RegressionDynamics:
+    """The eq. 5.7 regression of the quadruped's joint-space dynamics, fitted once per process.
+
+    The pre-processing phase of section 5.3.1: the joint states of noise-free trials of policies scattered
+    around the default gait (exploration std 0.1 rad, wider than any recommended setting) are sampled, and the
+    regression is fitted to MuJoCo's exact terms there with the torso level at its standing height (so no
+    absolute rotation enters the model).
+
+    :param n_samples: number of sampled states.
+    :param seed: seed of the sampling.
+    """
+    from envs.quadruped.env import QuadrupedEnv  # local: the environment module imports this one
+
+    env = QuadrupedEnv(variant=0)
+    rng = np.random.default_rng(seed)
+    n_trials = 20
+    actions = env.default_action + 0.1 * rng.standard_normal((n_trials, env.action_space.shape[0]))
+    plans = []
+    for action in actions:
+        env.reset(seed=seed)
+        plans.append(env.plan_segment(action))
+    starts, controls = (np.stack(x) for x in zip(*plans, strict=True))
+    runner = BatchRollout(env.model)
+    states, _ = runner.run(starts, controls)
+    runner.close()
+    layout = env.layout
+    qpos = states[..., layout.qpos].reshape(-1, env.model.nq)
+    qvel = states[..., layout.qvel].reshape(-1, env.model.nv)
+    pick = rng.choice(len(qpos), size=n_samples, replace=False)
+    base_qpos = env.model.qpos0.copy()
+    base_qpos[2] = env.initial_state[layout.qpos][2]
+    env.close()
+    return RegressionDynamics.fit(env.model, JOINT_NAMES, qpos[pick, 7:], qvel[pick, 6:], base_qpos=base_qpos)
