@@ -269,6 +269,10 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int) -> None:
         sensors = np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1)
         trial = self._n_trials_total + self.trial_buffer.size
+        if "score" in info and len(recorder.rewards) == 1:
+            # DummyVecEnv rounds rewards to float32; the env's own float64 score is exact
+            _check_finite("info['score']", info["score"], trial, env_index)
+            recorder.rewards[0] = float(info["score"])
         _check_finite("info['sensors']", sensors, trial, env_index)
         if self.sensor_dim is not None and sensors.size != self.sensor_dim:
             raise ValueError(

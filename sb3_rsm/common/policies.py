@@ -130,6 +130,7 @@ class EpisodicPolicy(BasePolicy):
         return dict(
             observation_space=self.observation_space,
             action_space=self.action_space,
+            lr_schedule=self._dummy_schedule,  # the optimizer state is not part of a policy file
             exploration_std=self._exploration_std_arg,
             initial_mean=self._initial_mean,
             net_arch=self.net_arch,
@@ -201,6 +202,7 @@ class EpisodicPolicy(BasePolicy):
             noise = th.randn(obs.shape[0], self.n_params, dtype=th.float64) * th.exp(self.log_std)
             thetas = th.as_tensor(self.mean, dtype=th.float64) + noise
             raw = vmap(lambda p, o: functional_call(self.controller, p, (o[None],))[0])(self._unflatten(thetas), obs)
+        raw = raw.detach()
         return th.tanh(raw) if self.squash_output else raw
 
 

@@ -1,0 +1,65 @@
+"""Tiny environments for testing the algorithms' plumbing."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class TargetChainEnv(gym.Env):
+    """T decisions per trial; decision t earns -(a_t - target_t)^2 (+ optional Gaussian noise).
+
+    A multi-decision task with a known optimum (every action at its target), for the
+    time-variant estimators. Sensors (optional) report the reward noise exactly.
+    """
+
+    def __init__(self, n_decisions: int = 3, noise_std: float = 0.0, with_sensors: bool = False):
+        super().__init__()
+        self.n_decisions, self.noise_std = n_decisions, noise_std
+        self.targets = np.linspace(1.0, 2.0, 2)
+        self.action_space = spaces.Box(-10.0, 10.0, shape=(2,), dtype=np.float64)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float64)
+        self.sensor_dim = 1 if with_sensors else 0
+        self.decisions_per_trial = n_decisions
+        self._t = 0
+        self._noise_sum = 0.0
+
+    def _obs(self) -> np.ndarray:
+        return np.array([self._t / self.n_decisions])
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._t, self._noise_sum = 0, 0.0
+        return self._obs(), {"sensors": np.zeros(self.sensor_dim)}
+
+    def step(self, action: np.ndarray):
+        noise = self.noise_std * self.np_random.standard_normal()
+        self._noise_sum += noise
+        reward = -float(np.sum((np.asarray(action) - self.targets * (1 + self._t)) ** 2)) + noise
+        self._t += 1
+        done = self._t >= self.n_decisions
+        info = {"sensors": np.full(self.sensor_dim, self._noise_sum)}
+        return self._obs(), reward, done, False, info
+
+
+class FaultyEnv(gym.Wrapper):
+    """Makes the reward (or the sensors) of the ``bad_trial``-th trial non-finite."""
+
+    def __init__(self, env: gym.Env, bad_trial: int, where: str = "reward"):
+        super().__init__(env)
+        self.bad_trial, self.where, self._trial = bad_trial, where, 0
+        self.sensor_dim = getattr(env.unwrapped, "sensor_dim", 0)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if self._trial == self.bad_trial:
+            if self.where == "reward":
+                reward = float("nan")
+            else:
+                info = {**info, "sensors": np.full_like(info["sensors"], np.inf)}
+        if terminated or truncated:
+            self._trial += 1
+        return obs, reward, terminated, truncated, info
