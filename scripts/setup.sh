@@ -9,7 +9,6 @@ if [ ! -x .venv/bin/python ]; then
 fi
 stamp=".venv/.sb3_rsm_installed_${extras//,/_}"
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ] || [ constraints.txt -nt "$stamp" ]; then
-  .venv/bin/pip install -q --upgrade pip >/dev/null
   # torch first, from the pinned CPU wheel, so no dependency can pull CUDA.
   .venv/bin/pip install -q -c constraints.txt torch
   .venv/bin/pip install -q -c constraints.txt -e ".[${extras}]"
