@@ -18,7 +18,17 @@ Modules (each small, each usable alone):
 
 Conventions: times in seconds, angles in radians, torques in N m; trajectories are ``(T, n)`` arrays (time first),
 batches put the batch axis in front.
+
+Offscreen rendering needs an OpenGL backend chosen before ``mujoco`` is first imported: without a display and
+without ``MUJOCO_GL`` set, importing this package selects ``egl`` (``osmesa`` also works where installed).
 """
+
+import os
+import sys
+
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY") and "mujoco" not in sys.modules:
+    os.environ["MUJOCO_GL"] = "egl"
+
 
 from envs._mujoco.batched_vec_env import BatchedRolloutVecEnv
 from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics, quadratic_features

@@ -20,6 +20,7 @@ changed the action, the random generator is rewound and the segment re-planned a
 result is always what the unbatched environment would produce.
 """
 
+import os
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -28,7 +29,29 @@ import numpy as np
 
 from envs._mujoco.rollout import BatchRollout, StateLayout
 
-__all__ = ["SegmentMujocoEnv"]
+__all__ = ["SegmentMujocoEnv", "make_offscreen_renderer"]
+
+
+def make_offscreen_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer``; headless, it falls back to EGL when ``mujoco`` was imported without ``MUJOCO_GL``.
+
+    ``mujoco`` picks its OpenGL backend at import from ``MUJOCO_GL`` and defaults to GLFW, which needs a display.
+    When there is none and no backend was requested, the renderer's context is created with EGL instead (only
+    for this renderer; the process-wide default is left alone).
+    """
+    from mujoco.rendering.classic import gl_context
+
+    headless_default = not os.environ.get("DISPLAY") and not os.environ.get("MUJOCO_GL")
+    if not headless_default or os.environ.get("PYOPENGL_PLATFORM", "egl").lower() != "egl":
+        return mujoco.Renderer(model, height=height, width=width)
+    from mujoco.egl import GLContext as EGLContext
+
+    default = gl_context.GLContext
+    gl_context.GLContext = EGLContext
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    finally:
+        gl_context.GLContext = default
 
 
 class SegmentMujocoEnv(gym.Env):
@@ -135,7 +158,7 @@ class SegmentMujocoEnv(gym.Env):
             self.data.mocap_pos[:] = mocap_pos
         mujoco.mj_forward(self.model, self.data)
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, height=self._height, width=self._width)
+            self._renderer = make_offscreen_renderer(self.model, self._width, self._height)
         self._renderer.update_scene(self.data, camera=self._camera)
         return self._renderer.render()
 

@@ -1,0 +1,438 @@
+"""The dart thrower of Lawrence (2009), section 3.2, simulated with MuJoCo: ``Dart0-v0``, ``Dart1-v0``, ``Dart2-v0``.
+
+## Description
+
+A planar three-link arm (upper arm, forearm, hand; hinges at shoulder, elbow and wrist) throws a dart at a board.
+The segments are uniform rods of human-like size, 0.30 / 0.27 / 0.19 m and 2.1 / 1.2 / 0.45 kg (the hand's mass
+includes the dart). The shoulder is fixed 1.45 m above the floor; the board's plane is 2.37 m in front of it, with
+the bull's-eye 1.73 m high. Nothing collides (the floor and the board are drawn only). The model is
+``assets/dart_arm.xml``; the simulator runs MuJoCo's semi-implicit Euler integrator at dt = 1 ms.
+
+One episode is one policy trial and has a single ``step``: the action fixes the desired path of every joint, a
+cubic spline from the fixed cocked posture through three knots at 1/15, 2/15 and 1/5 s (the nominal release),
+see :mod:`envs.dart.path`. A PD controller with actuator noise tracks the path (eq. 3.5), the dart is released
+from the hand tip at the release time, with the tip's position and velocity, and flies without drag to the
+board's plane (closed form, :mod:`envs.dart.flight`). After the last knot the path continues straight with its
+end velocity, which matters only for late releases in Dart2.
+
+| id | environment noise | sensors (``info["sensors"]``, length) |
+|---|---|---|
+| ``Dart0-v0`` | none | none (0) |
+| ``Dart1-v0`` | OU actuator noise (additive, multiplicative); noisy angle sensors | velocity prediction error on RBFs (9) |
+| ``Dart2-v0`` | as Dart1, plus release-time noise (sigma = 0.01 s) | centred release time, then Dart1's (10) |
+
+Exploration noise is the algorithm's business; the environment executes the action it is given.
+
+## Action Space
+
+``Box(low, high, (9,), float32)``: the knots in radians, joint-major (shoulder 1..3, elbow 1..3, wrist 1..3),
+i.e. the thesis's ``a`` with the block-diagonal ``Phi_t`` (its printed form has a typo). Bounds are the joints'
+ranges, shoulder [-1.5, 3.0], elbow [-0.1, 2.8], wrist [-1.4, 1.4]. Angles are relative to the parent segment,
+zero is the arm stretched horizontally towards the board, positive lifts the segment. Any finite action is
+executed (knots more than pi beyond a joint's range are clipped there, they saturate the torque anyway);
+non-finite actions raise ``ValueError``.
+
+## Observation Space
+
+``Box(-inf, inf, (7,), float32)``: the thesis's 7-dimensional state, joint angles (rad), joint velocities
+(rad/s) and time (s). ``reset`` returns the cocked posture at rest at t = 0; the terminal ``step`` returns the
+state at the release.
+
+## Rewards
+
+The reward of the single step is the trial's score ``-d^2`` (m^2), ``d`` the vertical distance between where the
+dart crosses the board's plane and the bull's-eye; ``d`` is capped at ``MISS_CAP`` = 3 m. A dart that never gets
+to the board (released backwards, or landing on the floor first) and a diverged simulation score
+``-MISS_CAP^2 = -9``, the worst score, so scores lie in [-9, 0].
+
+## Starting State
+
+Deterministic: the cocked posture shoulder 0.35, elbow 2.0, wrist 0.7 rad (hand behind the head), at rest.
+
+## Episode End
+
+The episode terminates after its only step (the release). It is never truncated.
+
+## Information
+
+Every ``step``'s ``info`` holds ``"sensors"`` (1-D float64, length ``env.sensor_dim``), ``"score"``,
+``"miss"`` (signed vertical miss in m, capped at +-3 m, -3 when the board is not reached), ``"reached_board"``,
+``"diverged"``, ``"release_time"``, ``"release_position"`` and ``"release_velocity"`` (world frame, m and m/s),
+and in Dart1/Dart2 the raw streams ``"sensed_qpos"`` (noisy angles at every 1 ms sample from 0 to the release)
+and ``"commanded_torque"`` (the noise-free PD torques at those samples), so other encodings can be computed.
+
+## Sensors (thesis section 5.3)
+
+Dart2's first feature is the actual release time minus 0.2 s, independent of the action by construction.
+Dart1 and Dart2 then carry the velocity prediction error of eq. 5.6-5.8: the sensed angles are differentiated
+by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed state and the
+commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process at first use
+in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around the default
+policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected on
+``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major. At the good policy and
+a fixed action the 9 features explain about 70 % of the variance of the miss in Dart1 (R^2 of a linear fit),
+the 10 of Dart2 about 80 %, while a regression of each feature on the exploration eligibilities has R^2 at the
+level of chance (about 0.02 with 400 trials); see ``tests/test_dart_sensors.py``.
+
+## Calibration
+
+Controller (eq. 3.5, realised exactly by two MuJoCo actuators per joint, see :mod:`envs._mujoco.pd_control`):
+``kp`` = 2200 / 580 / 35 N m/rad and ``kv`` = 40 / 10 / 0.6 N m s/rad for shoulder / elbow / wrist, i.e.
+``M_ii w^2`` and ``2 * 0.7 * w * M_ii`` with w = 80 rad/s and the inertia diagonal of a mid-throw posture. The
+total joint torque is clamped at 80 / 50 / 10 N m (MuJoCo's ``actuatorfrcrange``, which clamps the sum of a
+joint's actuator forces). The good throw below tracks its path with RMS errors 0.01 / 0.09 / 0.12 rad on
+motions of 0.07 / 0.69 / 0.77 rad (the wrist lags by about 0.2 rad at the release) and peaks at 21 / 18 / 3.5 N m.
+
+Noise (Dart1, Dart2), stationary OU processes of eq. 3.6 with rate 10 /s (correlation time 0.1 s, half a throw),
+independent per joint: multiplicative ``zeta`` with stationary std 0.2 (the gain factor ``1 + zeta`` is floored at
+0, a 5-sigma event), additive ``xi`` with stationary std 4 / 2 / 0.4 N m (5 %, 4 %, 4 % of the torque limits).
+Sensed angles carry white noise of 0.002 rad. Dart2 adds N(0, 0.01^2) s to the release time, truncated at 4 sigma.
+
+Policies: ``DEFAULT_KNOTS`` (the default initial policy) throws at 7.4 m/s and 13 degrees up and hits 36 cm above
+the bull's-eye; ``GOOD_KNOTS`` (found from it by a root search along the gradient of the miss) throws at
+6.5 m/s and 7 degrees up and hits within 0.01 mm in Dart0. Around the good policy the miss changes by about
+4 cm per 0.01 rad of knot (gradient norm 4.0 m/rad).
+
+Exploration: ``EXPLORATION_STD`` = 0.01 rad per knot is the recommended ``Sigma_e = 0.01^2 I`` for the zoo
+configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``):
+
+    good policy (GOOD_KNOTS)          mean score   std score  RMS miss  std miss
+    Dart0, exploration only             -0.00166     0.00240    0.0408    0.0407
+    Dart1, environment noise only       -0.00198     0.00398    0.0445    0.0437
+    Dart1, both                         -0.00370     0.00595    0.0608    0.0605
+    Dart2, environment noise only       -0.04712     0.09144    0.2171    0.2122
+    Dart2, both                         -0.04929     0.09217    0.2220    0.2167
+
+    default policy (DEFAULT_KNOTS)    mean score   std score  RMS miss  std miss
+    Dart0, exploration only             -0.13339     0.02554    0.3652    0.0351
+    Dart1, environment noise only       -0.14679     0.04721    0.3831    0.0574
+    Dart1, both                         -0.14706     0.05472    0.3835    0.0677
+    Dart2, environment noise only       -0.16728     0.14121    0.4090    0.2639
+    Dart2, both                         -0.16772     0.14411    0.4095    0.2672
+
+So the environment's noise perturbs the score at least as much as the exploration does: slightly more in Dart1
+(std 0.0040 vs 0.0024 at the good policy), by far more in Dart2, where the release time dominates (as in the
+thesis's figure 5.5a). Gains were chosen first (tracking), then the exploration std (a few cm of miss), then the
+multiplicative noise (the main actuator noise effect; the additive part adds little at these levels) to exceed it.
+
+## Arguments
+
+``gymnasium.make("Dart1-v0", render_mode="rgb_array", n_rbf=3, dynamics="regression",
+sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``variant`` is set by the id.
+``render()`` draws the arm's current posture offscreen (``MUJOCO_GL=egl`` or ``osmesa``);
+``scripts/film_dart.py`` films a whole throw.
+
+## Version History
+
+* v0: initial version (MuJoCo port of the thesis's SD/Fast model; numbers above).
+"""
+
+import functools
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics
+from envs._mujoco.ou_noise import OUParams, sample_ou
+from envs._mujoco.pd_control import NoisyPDActuation
+from envs._mujoco.rollout import BatchRollout, trajectory_diverged
+from envs._mujoco.segment_env import SegmentMujocoEnv
+from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
+from envs.dart.flight import Flight, fly_to_board
+from envs.dart.path import SplinePath
+
+__all__ = [
+    "ADDITIVE_NOISE",
+    "ASSET_PATH",
+    "BOARD_CENTRE_HEIGHT",
+    "BOARD_DISTANCE",
+    "COCKED_POSTURE",
+    "DEFAULT_KNOTS",
+    "EXPLORATION_STD",
+    "GOOD_KNOTS",
+    "MISS_CAP",
+    "MULTIPLICATIVE_NOISE",
+    "NOMINAL_RELEASE_TIME",
+    "RELEASE_TIME_STD",
+    "SENSOR_NOISE_STD",
+    "DartEnv",
+    "fit_dart_dynamics",
+]
+
+ASSET_PATH = Path(__file__).with_name("assets") / "dart_arm.xml"
+JOINTS = ("shoulder", "elbow", "wrist")
+
+NOMINAL_RELEASE_TIME = 0.2
+"""Nominal release time (s); the last knot is placed there."""
+N_KNOTS = 3
+KNOT_TIMES = NOMINAL_RELEASE_TIME * np.arange(1, N_KNOTS + 1) / N_KNOTS
+COCKED_POSTURE = np.array([0.35, 2.0, 0.7])
+"""Fixed starting posture (shoulder, elbow, wrist; rad), at rest."""
+BOARD_DISTANCE = 2.37
+"""Horizontal distance from the shoulder to the board's plane (m)."""
+BOARD_CENTRE_HEIGHT = 1.73
+"""Height of the bull's-eye above the floor (m)."""
+MISS_CAP = 3.0
+"""Misses are capped at this distance (m); a throw that never reaches the board (or diverges) scores -MISS_CAP^2."""
+
+DEFAULT_KNOTS = np.array([0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23])
+"""The default initial policy (knots joint-major: shoulder 1..3, elbow 1..3, wrist 1..3)."""
+GOOD_KNOTS = np.array([0.335693, 0.389715, 0.39691, 1.827189, 1.69863, 1.118296, 0.589296, 0.241712, -0.237999])
+"""A noise-free policy that hits the bull's-eye (found by :func:`scipy.optimize.brentq` from the default)."""
+
+MULTIPLICATIVE_NOISE = OUParams(rate=10.0, stationary_std=0.2)
+"""zeta of eq. 3.5 (dimensionless), per joint, Dart1 and Dart2."""
+ADDITIVE_NOISE = OUParams(rate=10.0, stationary_std=np.array([4.0, 2.0, 0.4]))
+"""xi of eq. 3.5 (N m), per joint, Dart1 and Dart2."""
+RELEASE_TIME_STD = 0.01
+"""Standard deviation of the release time in Dart2 (s), thesis section 3.2; truncated at 4 standard deviations."""
+SENSOR_NOISE_STD = 0.002
+"""Standard deviation of the sensed joint angles (rad), independent per sample and joint (Dart1, Dart2)."""
+EXPLORATION_STD = 0.01
+"""Recommended per-knot exploration standard deviation (rad) for the algorithms' configs."""
+
+_RELEASE_CLIP = 4.0
+_QVEL_LIMIT = 500.0  # rad/s; far beyond any throw, so only unstable physics reaches it
+_SG_WINDOW = 9
+
+
+class DartEnv(SegmentMujocoEnv, EzPickle):
+    """See the module docstring.
+
+    :param variant: 0, 1 or 2 (``Dart0-v0`` .. ``Dart2-v0``).
+    :param render_mode: ``None`` or ``"rgb_array"``.
+    :param n_rbf: Gaussian RBFs per joint for the velocity-prediction-error encoding (Dart1, Dart2).
+    :param dynamics: ``"regression"`` (eq. 5.7, the thesis's model) or ``"exact"`` (MuJoCo's) for eq. 5.8.
+    :param sensor_noise_std: standard deviation of the sensed joint angles (rad).
+    :param actuator_noise_scale: factor on the stationary standard deviations of zeta and xi (Dart1, Dart2).
+    :param width: rendered image width.
+    :param height: rendered image height.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(
+        self,
+        variant: int = 0,
+        render_mode: str | None = None,
+        n_rbf: int = 3,
+        dynamics: str = "regression",
+        sensor_noise_std: float = SENSOR_NOISE_STD,
+        actuator_noise_scale: float = 1.0,
+        width: int = 480,
+        height: int = 360,
+    ) -> None:
+        EzPickle.__init__(self, variant, render_mode, n_rbf, dynamics, sensor_noise_std, actuator_noise_scale, width, height)
+        if variant not in (0, 1, 2):
+            raise ValueError(f"variant must be 0, 1 or 2, got {variant!r}")
+        if dynamics not in ("regression", "exact"):
+            raise ValueError(f"dynamics must be 'regression' or 'exact', got {dynamics!r}")
+        model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
+        super().__init__(model, render_mode=render_mode, width=width, height=height, camera="side")
+        self.variant = int(variant)
+        self.pd = NoisyPDActuation(model, JOINTS)
+        self.dt = float(model.opt.timestep)
+        self.gravity = float(-model.opt.gravity[2])
+        self._tip = model.site("tip").id
+        self._shoulder = model.body("upper_arm").pos.copy()
+        self.board_x = float(self._shoulder[0] + BOARD_DISTANCE)
+
+        max_release = NOMINAL_RELEASE_TIME + (_RELEASE_CLIP * RELEASE_TIME_STD if variant == 2 else 0.0)
+        self.n_max = int(np.ceil(max_release / self.dt - 1e-9))
+        self.sample_times = self.dt * np.arange(self.n_max + 1)
+        self.path = SplinePath(COCKED_POSTURE, KNOT_TIMES, self.sample_times)
+
+        self.noisy = variant >= 1
+        self.sensor_noise_std = float(sensor_noise_std)
+        scale = float(actuator_noise_scale)
+        self.multiplicative_noise = MULTIPLICATIVE_NOISE._replace(stationary_std=scale * MULTIPLICATIVE_NOISE.stationary_std)
+        self.additive_noise = ADDITIVE_NOISE._replace(stationary_std=scale * ADDITIVE_NOISE.stationary_std)
+        self.encoder: VelocityErrorEncoder | None = None
+        if self.noisy:
+            dyn: JointDynamics = fit_dart_dynamics() if dynamics == "regression" else ExactDynamics(model, JOINTS)
+            rbfs = GaussianRBFs.evenly_spaced(NOMINAL_RELEASE_TIME, n_rbf)
+            self.encoder = VelocityErrorEncoder(dyn, rbfs, SavitzkyGolayDifferentiator(self.dt, _SG_WINDOW))
+        self.sensor_dim = (1 if variant == 2 else 0) + (self.encoder.dim if self.encoder is not None else 0)
+
+        ranges = model.jnt_range[[model.joint(j).id for j in JOINTS]]
+        self._knot_low = np.repeat(ranges[:, 0] - np.pi, N_KNOTS)
+        self._knot_high = np.repeat(ranges[:, 1] + np.pi, N_KNOTS)
+        self.action_space = spaces.Box(
+            low=np.repeat(ranges[:, 0], N_KNOTS).astype(np.float32),
+            high=np.repeat(ranges[:, 1], N_KNOTS).astype(np.float32),
+            dtype=np.float32,
+        )
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(7,), dtype=np.float32)
+
+        mujoco.mj_resetData(model, self.data)
+        self.data.qpos[:] = COCKED_POSTURE
+        self._initial_state = self.layout.state_of(model, self.data)
+        self._plan: dict[str, Any] | None = None
+        self.last_trial: dict[str, Any] | None = None
+
+    # -------------------------------------------------------------------------------------------- gym interface
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Start a trial in the cocked posture; ``seed`` seeds the actuator, sensor and release-time noise."""
+        super().reset(seed=seed, options=options)
+        self._plan = None
+        self.data.qpos[:] = COCKED_POSTURE
+        self.data.qvel[:] = 0.0
+        self.data.mocap_pos[:] = self.model.body("dart").pos
+        return self._observation(COCKED_POSTURE, np.zeros(3), 0.0), {}
+
+    def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Desired path, actuator noise, release time and sensor noise of one trial; the control sequence."""
+        rng = self.np_random
+        release_time, zeta, xi, sensor_noise = NOMINAL_RELEASE_TIME, None, None, None
+        if self.noisy:
+            # a gain factor 1 + zeta below zero (a 5-sigma event) would make the controller push the wrong way
+            zeta = np.maximum(sample_ou(rng, self.multiplicative_noise, self.n_max, 3, self.dt), -1.0)
+            xi = sample_ou(rng, self.additive_noise, self.n_max, 3, self.dt)
+            sensor_noise = self.sensor_noise_std * rng.standard_normal((self.n_max + 1, 3))
+        if self.variant == 2:
+            offset = float(np.clip(rng.standard_normal(), -_RELEASE_CLIP, _RELEASE_CLIP))
+            release_time += RELEASE_TIME_STD * offset
+        n_steps = int(np.ceil(release_time / self.dt - 1e-9))
+        # Knots more than pi outside a joint's range saturate its torque anyway; clipping them keeps the
+        # controls of absurd actions finite (MuJoCo rejects huge controls).
+        q_des = self.path.desired(np.clip(action, self._knot_low, self._knot_high))
+        control = self.pd.controls(
+            q_des[:n_steps], None if zeta is None else zeta[:n_steps], None if xi is None else xi[:n_steps]
+        )
+        self._plan = {
+            "action": action,
+            "release_time": release_time,
+            "n_steps": n_steps,
+            "q_des": q_des,
+            "zeta": zeta,
+            "xi": xi,
+            "sensor_noise": sensor_noise,
+        }
+        return self._initial_state, control
+
+    def finish_segment(self, states: np.ndarray, sensordata: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Release the dart, fly it to the board, score it and encode the sensors."""
+        if self._plan is None:
+            raise RuntimeError("finish_segment() without plan_segment()")
+        plan, self._plan = self._plan, None
+        n_steps, release_time = plan["n_steps"], plan["release_time"]
+        layout = self.layout
+        qpos = np.vstack([COCKED_POSTURE, states[:n_steps, layout.qpos]])
+        qvel = np.vstack([np.zeros(3), states[:n_steps, layout.qvel]])
+        diverged = trajectory_diverged(states[:n_steps], layout, 0.0, self.dt, _QVEL_LIMIT)
+
+        if diverged:
+            q_rel, v_rel = np.nan_to_num(qpos[-1]), np.zeros(3)
+            position, velocity = np.zeros(3), np.zeros(3)
+            flight = Flight(False, float("nan"), float("inf"), float("nan"))
+        else:
+            # release between samples i and i + 1, linearly interpolated so the score is continuous in the time
+            s = release_time / self.dt
+            i = min(int(np.floor(s + 1e-9)), n_steps)
+            frac = s - i if i < n_steps else 0.0
+            j = min(i + 1, n_steps)
+            q_rel = (1.0 - frac) * qpos[i] + frac * qpos[j]
+            v_rel = (1.0 - frac) * qvel[i] + frac * qvel[j]
+            position, velocity = self.tip_state(q_rel, v_rel)
+            flight = fly_to_board(position, velocity, self.board_x, BOARD_CENTRE_HEIGHT, self.gravity)
+        if flight.reached:
+            score = -(min(abs(flight.miss), MISS_CAP) ** 2)
+        else:
+            score = -(MISS_CAP**2)
+
+        info: dict[str, Any] = {
+            "score": float(score),
+            # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
+            "miss": float(np.clip(flight.miss, -MISS_CAP, MISS_CAP)) if flight.reached else -MISS_CAP,
+            "reached_board": flight.reached,
+            "diverged": diverged,
+            "release_time": release_time,
+            "release_position": position,
+            "release_velocity": velocity,
+        }
+        info["sensors"] = self._sensors(plan, qpos, qvel, diverged, info)
+        self.last_trial = {
+            "qpos": qpos,
+            "release_time": release_time,
+            "flight": flight,
+            "position": position,
+            "velocity": velocity,
+        }
+        self.data.qpos[:] = q_rel
+        self.data.qvel[:] = v_rel
+        return self._observation(q_rel, v_rel, release_time), float(score), True, False, info
+
+    # ------------------------------------------------------------------------------------------------- helpers
+    def tip_state(self, qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World position and linear velocity of the hand tip (where the dart leaves) at a joint state."""
+        d = self.data
+        d.qpos[:], d.qvel[:] = qpos, qvel
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        jac = np.empty((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, d, jac, None, self._tip)
+        return d.site_xpos[self._tip].copy(), jac @ qvel
+
+    def _sensors(self, plan: dict, qpos: np.ndarray, qvel: np.ndarray, diverged: bool, info: dict) -> np.ndarray:
+        features = []
+        if self.variant == 2:
+            features.append(np.array([plan["release_time"] - NOMINAL_RELEASE_TIME]))
+        if self.encoder is not None:
+            # samples up to the release: 0 .. floor(t_release / dt)
+            k = min(int(np.floor(plan["release_time"] / self.dt + 1e-9)), len(qpos) - 1)
+            q_sensed = qpos[: k + 1] + plan["sensor_noise"][: k + 1]
+            tau_cmd = self.pd.commanded_torque(plan["q_des"][: k + 1], qpos[: k + 1], qvel[: k + 1])
+            info["sensed_qpos"] = q_sensed
+            info["commanded_torque"] = tau_cmd
+            if diverged:
+                features.append(np.zeros(self.encoder.dim))
+            else:
+                encoded, _ = self.encoder.encode(q_sensed, tau_cmd, self.sample_times[: k + 1])
+                features.append(np.nan_to_num(encoded, nan=0.0, posinf=0.0, neginf=0.0))
+        return np.concatenate(features) if features else np.zeros(0)
+
+    @staticmethod
+    def _observation(qpos: np.ndarray, qvel: np.ndarray, time: float) -> np.ndarray:
+        return np.concatenate([qpos, qvel, [time]]).astype(np.float32)
+
+
+@functools.lru_cache(maxsize=1)
+def fit_dart_dynamics(n_policies: int = 48, policy_std: float = 0.15, seed: int = 0) -> RegressionDynamics:
+    """The eq. 5.7 regression for the arm, fitted once per process (deterministic, a fraction of a second).
+
+    The pre-processing phase samples the states policies visit: noisy trials (Dart1 noise) of policies drawn
+    around the default policy with ``policy_std`` per knot, every step up to the latest release, and fits the
+    regression to MuJoCo's exact terms there.
+    """
+    model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
+    rng = np.random.default_rng(seed)
+    dt = model.opt.timestep
+    n_steps = int(np.ceil((NOMINAL_RELEASE_TIME + _RELEASE_CLIP * RELEASE_TIME_STD) / dt - 1e-9))
+    path = SplinePath(COCKED_POSTURE, KNOT_TIMES, dt * np.arange(n_steps))
+    pd = NoisyPDActuation(model, JOINTS)
+    runner = BatchRollout(model)
+    data = mujoco.MjData(model)
+    data.qpos[:] = COCKED_POSTURE
+    initial = runner.layout.state_of(model, data)
+    actions = DEFAULT_KNOTS + policy_std * rng.standard_normal((n_policies, len(DEFAULT_KNOTS)))
+    controls = np.stack(
+        [
+            pd.controls(
+                path.desired(a),
+                sample_ou(rng, MULTIPLICATIVE_NOISE, n_steps, 3, dt),
+                sample_ou(rng, ADDITIVE_NOISE, n_steps, 3, dt),
+            )
+            for a in actions
+        ]
+    )
+    states, _ = runner.run(np.tile(initial, (n_policies, 1)), controls)
+    runner.close()
+    # every 4th step: neighbouring states add little
+    q = states[:, ::4, runner.layout.qpos].reshape(-1, 3)
+    v = states[:, ::4, runner.layout.qvel].reshape(-1, 3)
+    keep = np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1)
+    return RegressionDynamics.fit(model, JOINTS, q[keep], v[keep])
