@@ -15,6 +15,7 @@ from envs.quadruped.model import JOINT_TYPES, STANDING_POSE
 __all__ = [
     "ACTION_DIM",
     "ACTION_NAMES",
+    "FAST_ACTION",
     "GAIT_FREQUENCY",
     "GAIT_PERIOD",
     "default_action",
@@ -82,3 +83,15 @@ def desired_angles(action: np.ndarray, times: np.ndarray, low: np.ndarray, high:
     c = joint_coefficients(action)
     phase = GAIT_FREQUENCY * np.asarray(times, dtype=np.float64)[:, None]
     return np.clip(c[0] + c[1] * np.cos(phase) + c[2] * np.sin(phase), low, high)
+
+
+FAST_ACTION: np.ndarray = np.array(
+    [
+        *(0.245, -0.109, -0.044, 0.768, 0.125, 0.385, 0.295, 0.025, 0.054, -1.214, 0.315, 0.105),  # left front
+        *(0.248, 0.125, -0.068, 0.65, -0.323, -0.209, -0.073, 0.124, -0.099, -1.166, -0.307, -0.018),  # left hind
+    ]
+)
+"""A bounding trot about ten times faster than the default (about 4.9 m per trial, 1.6 m/s, noise-free), found by
+20 steps of finite-difference hill climbing from :func:`default_action`
+(:func:`envs.quadruped.calibration.hill_climb` with its defaults), rounded to 1 mrad. Around it the score is
+rugged: fast gaits are sensitive to small perturbations."""
