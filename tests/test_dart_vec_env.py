@@ -1,0 +1,77 @@
+"""The batched-rollout VecEnv gives exactly what SB3's DummyVecEnv gives on the dart tasks."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+
+import envs  # noqa: F401  (registers the ids)
+from envs._mujoco import BatchedRolloutVecEnv
+from envs.dart import GOOD_KNOTS
+
+
+def assert_same_step(a: tuple, b: tuple) -> None:
+    for x, y in zip(a[:3], b[:3], strict=True):
+        np.testing.assert_array_equal(x, y)
+    for info_a, info_b in zip(a[3], b[3], strict=True):
+        assert info_a.keys() == info_b.keys()
+        for key, value in info_a.items():
+            if key == "episode":  # Monitor's wall-clock time differs
+                assert value["r"] == info_b[key]["r"] and value["l"] == info_b[key]["l"]
+            elif isinstance(value, np.ndarray):
+                np.testing.assert_array_equal(value, info_b[key], err_msg=key)
+            else:
+                assert value == info_b[key], key
+
+
+@pytest.mark.parametrize("env_id", ["Dart0-v0", "Dart1-v0", "Dart2-v0"])
+@pytest.mark.parametrize("nthread", [1, 2])
+def test_batched_equals_dummy(env_id: str, nthread: int) -> None:
+    n_envs = 5
+    dummy = make_vec_env(env_id, n_envs=n_envs, seed=11)
+    batched = make_vec_env(
+        env_id, n_envs=n_envs, seed=11, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": nthread}
+    )
+    assert isinstance(batched, VecEnv) and batched.num_envs == n_envs
+    np.testing.assert_array_equal(dummy.reset(), batched.reset())
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        actions = (GOOD_KNOTS + 0.02 * rng.standard_normal((n_envs, 9))).astype(np.float32)
+        step_dummy, step_batched = dummy.step(actions), batched.step(actions)
+        assert_same_step(step_dummy, step_batched)
+        assert all(done for done in step_batched[2])  # single-step trials: auto-reset every step
+        assert all("terminal_observation" in info and "score" in info for info in step_batched[3])
+    # reseeding through the VecEnv interface works the same way
+    dummy.seed(3)
+    batched.seed(3)
+    np.testing.assert_array_equal(dummy.reset(), batched.reset())
+    assert_same_step(dummy.step(actions), batched.step(actions))
+    dummy.close()
+    batched.close()
+
+
+def test_action_changing_wrapper_falls_back_to_the_same_result() -> None:
+    """A wrapper that changes the action makes the env re-plan from rewound noise: still equal to DummyVecEnv."""
+
+    def make() -> gym.Env:
+        return gym.wrappers.TransformAction(gym.make("Dart1-v0"), lambda a: a + 0.01, gym.make("Dart1-v0").action_space)
+
+    dummy, batched = DummyVecEnv([make, make]), BatchedRolloutVecEnv([make, make])
+    dummy.seed(1)
+    batched.seed(1)
+    dummy.reset()
+    batched.reset()
+    actions = np.tile(GOOD_KNOTS, (2, 1))
+    for _ in range(2):
+        assert_same_step(dummy.step(actions), batched.step(actions))
+
+
+def test_sb3_algorithm_runs_on_the_batched_vec_env() -> None:
+    from stable_baselines3 import PPO
+
+    vec_env = make_vec_env("Dart1-v0", n_envs=4, seed=0, vec_env_cls=BatchedRolloutVecEnv)
+    model = PPO("MlpPolicy", vec_env, n_steps=4, batch_size=16, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=16)
+    assert model.num_timesteps == 16
+    vec_env.close()
