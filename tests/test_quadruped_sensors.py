@@ -1,0 +1,104 @@
+"""Sensor encodings of Quadruped2/3 (thesis 5.3): the two properties of a good encoding, and the raw streams."""
+
+import numpy as np
+import pytest
+
+from envs._mujoco.sensors import GaussianRBFs
+from envs.quadruped import QuadrupedEnv
+from envs.quadruped.env import EXPLORATION_STD
+from envs.quadruped.gait import default_action
+
+N_TRIALS = 120
+
+
+def adjusted_r2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Adjusted R^2 of the least-squares fit of each column of ``y`` on ``[1, x]`` (about 0 for unrelated data)."""
+    n, p = x.shape
+    a = np.column_stack([np.ones(n), x])
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    r2 = 1.0 - ((y - a @ coef) ** 2).sum(0) / ((y - y.mean(0)) ** 2).sum(0)
+    return 1.0 - (1.0 - r2) * (n - 1) / (n - p - 1)
+
+
+def trials(env, actions, seeds):
+    scores, sensors = [], []
+    for action, seed in zip(actions, seeds, strict=True):
+        env.reset(seed=int(seed))
+        _, _, _, _, info = env.step(action)
+        scores.append(info["score"])
+        sensors.append(info["sensors"])
+    return np.array(scores), np.array(sensors)
+
+
+def test_foot_force_encoding_properties():
+    """Uncorrelated with the exploration noise, correlated with the noise-induced score perturbation."""
+    env = QuadrupedEnv(2, record_streams=False)
+    policy = default_action()
+    # Environment noise only: how much of the score's spread the sensors explain.
+    f_noise, s_noise = trials(env, np.tile(policy, (N_TRIALS, 1)), np.arange(N_TRIALS))
+    r2_noise = adjusted_r2(f_noise, s_noise)
+    # Exploration plus noise: how much of each sensor the agent's own exploration explains.
+    eps = EXPLORATION_STD * np.random.default_rng(0).standard_normal((N_TRIALS, 24))
+    f_expl, s_expl = trials(env, policy + eps, 5000 + np.arange(N_TRIALS))
+    r2_expl = adjusted_r2(s_expl, eps)
+    r2_score_eps = adjusted_r2(f_expl, eps)
+    r2_score_both = adjusted_r2(f_expl, np.column_stack([eps, s_expl]))
+    print(
+        f"\nd_s={env.sensor_dim}; score spread {f_noise.std():.3f} m from noise; "
+        f"adjusted R^2: score ~ sensors {r2_noise:.2f}, "
+        f"sensors ~ exploration mean {r2_expl.mean():.2f} max {r2_expl.max():.2f}; "
+        f"score ~ exploration {r2_score_eps:.2f}, ~ exploration + sensors {r2_score_both:.2f}"
+    )
+    assert r2_noise > 0.1
+    assert r2_expl.mean() < 0.05 and r2_expl.max() < 0.15
+    assert r2_score_both > r2_score_eps
+
+
+def test_foot_forces_reproduce_from_raw_stream_and_accumulate_over_segments():
+    action = default_action()
+    single = QuadrupedEnv(2)
+    single.reset(seed=3)
+    _, _, _, _, info = single.step(action)
+    times = single.dt * np.arange(single.trial_steps)
+    basis = GaussianRBFs.evenly_spaced(3.0, 2).basis(times)
+    weight = single.model.body_subtreemass[1] * 9.81
+    expected = (info["foot_force"].T @ basis / (weight * basis.sum(0))).reshape(-1)
+    np.testing.assert_allclose(info["sensors"], expected, rtol=1e-10)
+    assert 0.15 < info["sensors"].mean() < 0.35  # each foot carries about a quarter of the weight on average
+    multi = QuadrupedEnv(3)
+    multi.reset(seed=3)
+    partial = []
+    for _ in range(multi.n_decisions):
+        _, _, _, _, step_info = multi.step(action)
+        partial.append(step_info["sensors"])
+    np.testing.assert_allclose(partial[-1], info["sensors"], atol=1e-9)
+    assert np.all(np.diff(np.array(partial), axis=0) >= -1e-12)  # forces are >= 0: the sums only grow
+    assert step_info["score"] == pytest.approx(info["score"], abs=1e-6)
+
+
+def test_velocity_prediction_error_encoding():
+    feet_vpe = QuadrupedEnv(2, sensor_encoding="feet+vpe")
+    vpe = QuadrupedEnv(2, sensor_encoding="vpe", n_rbf=1)
+    assert feet_vpe.sensor_dim == 8 + 32 and vpe.sensor_dim == 16
+    quiet = QuadrupedEnv(2, sensor_encoding="vpe", n_rbf=1, noise_scale=0.0)
+    policy = default_action()
+    s_noisy = trials(vpe, [policy] * 4, range(4))[1]
+    s_quiet = trials(quiet, [policy], [0])[1]
+    assert np.isfinite(s_noisy).all() and s_noisy.shape == (4, 16)
+    # Actuator noise moves the errors away from the noise-free trial's (contacts and regression error only).
+    spread = np.abs(s_noisy - s_quiet).mean()
+    print(f"\nvelocity prediction errors: noise-free mean |e| {np.abs(s_quiet).mean():.1f}, noise moves them by {spread:.1f}")
+    assert spread > 0.0
+    _, info = feet_vpe.reset(seed=0)
+    _, _, _, _, info = feet_vpe.step(policy)
+    assert info["sensors"].shape == (40,) and np.isfinite(info["sensors"]).all()
+
+
+def test_bad_encoding_arguments():
+    with pytest.raises(ValueError):
+        QuadrupedEnv(2, sensor_encoding="gyro")
+    with pytest.raises(ValueError):
+        QuadrupedEnv(2, n_rbf=0)
+    with pytest.raises(ValueError):
+        QuadrupedEnv(2, noise_scale=-1.0)
+    assert QuadrupedEnv(0, sensor_encoding="vpe").sensor_dim == 0  # no sensors without noise
