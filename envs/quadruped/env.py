@@ -64,7 +64,8 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     joints on a torso with a free joint. The thesis's 45-dimensional state is the torso position and roll/pitch/
     yaw (6), the 16 joint angles, the 22 velocities and the time (MuJoCo itself keeps a quaternion: 23 ``qpos``).
     The MJCF file ``assets/quadruped.xml`` documents the geometry and the simulation settings (5 ms steps,
-    implicit-fast integration, Newton solver, pyramidal cones; a 3-s trial takes about 7 ms of CPU).
+    implicit-fast integration, Newton solver, pyramidal cones); a 3-s trial takes about 7-9 ms of one core, within
+    1.25x of raw ``mj_step`` on the same model (:mod:`envs.quadruped.timing`).
 
     Every joint tracks the truncated Fourier series ``q(t) = c0 + c1 cos(w t) + c2 sin(w t)`` with the PD law of
     eq. 3.5, run inside MuJoCo by two actuators per joint (``envs._mujoco.pd_control``). The gait period is
@@ -78,19 +79,30 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     | ``Quadruped2-v0`` | 1 per trial | OU actuator noise (eq. 3.5/3.6), noisy joint angles | foot forces on RBFs (8) |
     | ``Quadruped3-v0`` | every 0.3 s (10) | as Quadruped2 | as Quadruped2 |
 
-    The default initial policy (:attr:`default_action`) is a slow trot: 0.50 m in a trial (0.17 m/s) without
-    noise. A nearby gait is much faster: 20 steps of finite-difference hill climbing (48 trials each, step 0.1)
-    reach about 5 m per trial (1.7 m/s).
+    The default initial policy (:attr:`default_action`) is a slow trot: 0.49 m in a trial (0.16 m/s) without
+    noise. Faster gaits lie nearby: 20 steps of finite-difference hill climbing (48 trials each, 0.1 rad per
+    step) reach about 4.9 m per trial (1.6 m/s), :data:`~envs.quadruped.gait.FAST_ACTION`; three steps of 16
+    trials each already take it from 0.49 m to 1.44 m.
 
-    Noise calibration (Quadruped2/3 noise as shipped; scores in m, std over 200 trials; "exploration" is the
-    noise-free score spread of actions drawn from N(pi, sigma_e^2 I) around the same policy):
+    Noise calibration (``python -m envs.quadruped.calibration``; scores in m over 200 trials). "Exploration" is
+    the spread of noise-free scores of actions drawn from ``N(pi, sigma_e^2 I)``; the Quadruped2 columns are
+    the scores of the fixed policy ``pi`` under the environment's noise:
 
-    | policy pi | exploration sigma_e = 0.01 | actuator + sensor noise |
-    |---|---|---|
-    | default | TODO | TODO |
+    | policy pi | noise-free score | std, exploration sigma_e = 0.01 | Quadruped2 mean | Quadruped2 std |
+    |---|---|---|---|---|
+    | default | 0.49 | 0.095 | 0.24 | 0.116 |
+    | halfway to FAST_ACTION | 3.15 | 0.106 | 2.57 | 0.421 |
+    | FAST_ACTION | 4.89 | 0.400 | 3.74 | 1.236 |
 
-    The recommended exploration for the zoo configs is sigma_e = 0.01 rad per parameter; with it, the noise of
-    Quadruped2/3 perturbs the score at least as much as the exploration does, the regime of chapter 5.
+    With the recommended exploration :data:`EXPLORATION_STD` = 0.01 rad per parameter (zoo configs), the noise
+    of Quadruped2/3 perturbs the score at least as much as the exploration does everywhere along the way, the
+    regime of chapter 5. The noise also slows the robot (it stumbles and veers); the sensors explain part of
+    the perturbation (about 20-40 % of its variance at the default, adjusted R^2 of the 8 foot-force features)
+    while being uncorrelated with the exploration (tests/test_quadruped_sensors.py).
+
+    Noise of Quadruped2/3: :data:`MULTIPLICATIVE_NOISE` (stationary std 0.3) and :data:`ADDITIVE_NOISE`
+    (5 N m), both OU processes with rate 1/s, independent per joint; sensed joint angles carry white noise of
+    :data:`JOINT_ANGLE_NOISE_STD` = 0.001 rad. ``noise_scale`` multiplies all three.
 
     ## Action Space
 

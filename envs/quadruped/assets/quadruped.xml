@@ -7,7 +7,7 @@
   (16 actuated joints). Right-side abduction and rotation axes are mirrored, so equal joint angles give mirror-image
   postures on both sides and the gait's "right = left half a period later" rule is a pure time shift.
   Thigh and shin are 0.14 m; only the feet (spheres, r = 0.03 m) and the torso collide, and only with the floor.
-  Total mass 11.2 kg.
+  Total mass 12.25 kg (torso 9.6 kg).
 
   Simulation settings (chosen for stable, fast contact simulation; see envs/quadruped/model.py):
   * timestep 5 ms: a 3-s trial is 600 steps; scores agree within a few percent with 1 ms (converged);
@@ -25,10 +25,12 @@
   </option>
   <visual>
     <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
   </visual>
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.82 0.85 0.88" rgb2="0.7 0.74 0.78" width="300" height="300"/>
-    <material name="grid" texture="grid" texrepeat="10 10" texuniform="true"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.9" rgb2="0.15 0.2 0.3" width="64" height="64"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.3 0.35 0.4" rgb2="0.22 0.26 0.3" width="300" height="300"/>
+    <material name="grid" texture="grid" texrepeat="8 8" texuniform="true" reflectance="0.1"/>
   </asset>
   <default>
     <geom contype="0" conaffinity="0" condim="3" friction="1 0.01 0.001" density="1000" rgba="0.7 0.6 0.4 1"/>
@@ -39,12 +41,12 @@
     </default>
   </default>
   <worldbody>
-    <light pos="0 0 3" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" conaffinity="1" material="grid"/>
     <body name="torso" pos="0 0 0.29">
+      <light name="sun" mode="trackcom" pos="0 0 2.5" dir="0 0 -1" directional="true" diffuse="0.6 0.6 0.6"/>
       <camera name="track" mode="trackcom" pos="0.4 -1.6 0.5" xyaxes="1 0.25 0 -0.06 0.3 1"/>
       <freejoint name="root"/>
-      <geom name="torso" type="box" size="0.25 0.12 0.04" contype="1"/>
+      <geom name="torso" type="box" size="0.25 0.12 0.04" contype="1" rgba="0.85 0.55 0.2 1"/>
       <body name="lf_hip" pos="0.22 0.16 0">
         <joint name="lf_abd" axis="1 0 0" range="-0.6 0.6" actuatorfrcrange="-30 30"/>
         <joint name="lf_flex" axis="0 1 0" range="-1.5 1.5" actuatorfrcrange="-40 40"/>

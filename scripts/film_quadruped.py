@@ -1,0 +1,81 @@
+"""Film one quadruped trial: a filmstrip image (like the thesis's Figure 3.5) or a video.
+
+Usage::
+
+    python scripts/film_quadruped.py out.png                 # 16-frame filmstrip of the default gait
+    python scripts/film_quadruped.py out.mp4 --policy fast   # video of FAST_ACTION (needs imageio-ffmpeg)
+    python scripts/film_quadruped.py out.gif --variant 2 --seed 3
+
+The format follows the file's extension: ``.png``/``.jpg`` give a filmstrip, ``.mp4``/``.gif`` a video.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede the first mujoco import
+
+import numpy as np
+
+from envs.quadruped import QuadrupedEnv
+from envs.quadruped.gait import FAST_ACTION, default_action
+
+
+def trial_postures(env: QuadrupedEnv, action: np.ndarray, seed: int) -> tuple[np.ndarray, float]:
+    """``qpos`` at every simulation step of one trial (segments joined) and the trial's score."""
+    env.reset(seed=seed)
+    postures, done = [], False
+    while not done:
+        _, _, terminated, truncated, info = env.step(action)
+        postures.append(info["qpos"] if not postures else info["qpos"][1:])
+        done = terminated or truncated
+    return np.concatenate(postures), info["score"]
+
+
+def filmstrip(frames: list[np.ndarray], columns: int = 4) -> np.ndarray:
+    """Tile equally sized RGB frames row by row (missing tiles stay white)."""
+    h, w, _ = frames[0].shape
+    rows = -(-len(frames) // columns)
+    sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
+    for i, frame in enumerate(frames):
+        r, c = divmod(i, columns)
+        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = frame
+    return sheet
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("output", type=Path, help="output file (.png/.jpg filmstrip, .mp4/.gif video)")
+    parser.add_argument("--policy", choices=("default", "fast"), default="default", help="default gait or FAST_ACTION")
+    parser.add_argument("--variant", type=int, default=0, choices=range(4), help="Quadruped<variant>-v0")
+    parser.add_argument("--seed", type=int, default=0, help="reset seed (noise of Quadruped2/3)")
+    parser.add_argument("--frames", type=int, default=16, help="frames of the filmstrip")
+    parser.add_argument("--fps", type=int, default=30, help="video frame rate (real time)")
+    parser.add_argument("--width", type=int, default=320)
+    parser.add_argument("--height", type=int, default=240)
+    args = parser.parse_args()
+
+    env = QuadrupedEnv(args.variant, render_mode="rgb_array", width=args.width, height=args.height)
+    action = FAST_ACTION if args.policy == "fast" else default_action()
+    postures, score = trial_postures(env, action, args.seed)
+    video = args.output.suffix.lower() in (".mp4", ".gif")
+    n_frames = round(len(postures) * env.dt * args.fps) if video else args.frames
+    picks = np.linspace(0, len(postures) - 1, n_frames).round().astype(int)
+    frames = [env.render_posture(postures[i]) for i in picks]
+    env.close()
+
+    import imageio.v2 as imageio
+
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    if video:
+        kwargs = {"fps": args.fps} if args.output.suffix.lower() == ".mp4" else {"duration": 1000 / args.fps, "loop": 0}
+        imageio.mimwrite(args.output, frames, **kwargs)
+    else:
+        imageio.imwrite(args.output, filmstrip(frames))
+    print(f"{args.output}: {len(frames)} frames of Quadruped{args.variant}, {args.policy} gait, score {score:.2f} m")
+
+
+if __name__ == "__main__":
+    main()
