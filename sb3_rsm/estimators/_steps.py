@@ -11,10 +11,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from sb3_rsm.estimators._batch import Batch
 
 __all__ = ["GradientEstimate", "natural_rsm_step", "rsm_step", "solve_min_norm"]
+
+_MIN_PIVOT_RATIO = 1e-5  # Cholesky pivots this far apart mean a condition number near 1e10: treat as singular
 
 
 @dataclass(frozen=True)
@@ -35,9 +38,22 @@ class GradientEstimate:
 
 
 def solve_min_norm(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """x minimising |matrix x - rhs| with the smallest |x| (exact solve when nonsingular)."""
+    """x = matrix^+ rhs for a symmetric positive semi-definite ``matrix`` (every system here is one).
+
+    A Cholesky solve when the matrix is safely positive definite (pivots within a factor
+    1e5 of each other, i.e. condition number below 1e10); otherwise the minimum-norm
+    least-squares solution, which is what a singular system must get.
+    """
     if matrix.shape[0] == 0:
         return np.zeros((0, *rhs.shape[1:]))
+    try:
+        factor = np.linalg.cholesky(matrix)
+    except np.linalg.LinAlgError:
+        factor = None
+    if factor is not None:
+        pivots = np.abs(np.diag(factor))
+        if pivots.min() > _MIN_PIVOT_RATIO * pivots.max():
+            return scipy.linalg.cho_solve((factor, True), rhs, check_finite=False)
     return np.linalg.lstsq(matrix, rhs, rcond=None)[0]
 
 
@@ -78,7 +94,7 @@ def rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: np.ndarray) ->
 
 def natural_rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: np.ndarray) -> GradientEstimate:
     """Alg. 4.4 (Alg. 4.2 when T = 1): g = F^-1 G rho + (1/n) F_e^-1 sum_t Psi_t^T (f_t - Phi_t rho)."""
-    fisher_inv = np.linalg.pinv(batch.fisher, hermitian=True)
+    fisher_inv = solve_min_norm(batch.fisher, np.eye(batch.d))
     natural_psi = batch.psi @ fisher_inv  # rows F^-1 psi_t^(i) (F is symmetric)
     weights = np.einsum("itd,itd->it", natural_psi, natural_psi) / batch.n  # W_t = ddiag(Psi_t F^-2 Psi_t^T) / n
     rho = _fit_response_surface(batch, phi, weights, prior)
