@@ -233,3 +233,16 @@ def test_render_rgb_array() -> None:
     env.close()
     assert first.shape == after.shape == (120, 160, 3) and first.dtype == np.uint8
     assert first.std() > 0 and np.abs(first.astype(int) - after.astype(int)).sum() > 0  # the arm moved
+
+
+def test_film_last_trial_draws_throw_and_flight() -> None:
+    env = DartEnv(0, width=96, height=72)
+    env.reset(seed=0)
+    with pytest.raises(RuntimeError):
+        env.film_last_trial()
+    env.step(GOOD_KNOTS)
+    frames = env.film_last_trial(n_arm=3, n_flight=2)
+    env.close()
+    assert len(frames) == 5 and all(f.shape == (72, 96, 3) for f in frames)
+    assert np.abs(frames[0].astype(int) - frames[2].astype(int)).sum() > 0  # the arm moved
+    assert np.abs(frames[3].astype(int) - frames[4].astype(int)).sum() > 0  # the dart flew

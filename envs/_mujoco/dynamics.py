@@ -18,6 +18,7 @@ velocity, and ``M^-1`` is restricted to the controlled rows and columns, which i
 those joints only (the rest is the approximation the thesis describes for the quadruped).
 """
 
+import functools
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -40,9 +41,17 @@ class JointDynamics(Protocol):
 def quadratic_features(x: np.ndarray) -> np.ndarray:
     """``[1, x_i, x_i x_j (i <= j)]`` along the last axis: ``(..., d) -> (..., 1 + d + d (d + 1) / 2)``."""
     d = x.shape[-1]
-    iu, ju = np.triu_indices(d)
-    ones = np.ones((*x.shape[:-1], 1))
-    return np.concatenate([ones, x, x[..., iu] * x[..., ju]], axis=-1)
+    iu, ju = _triu(d)
+    out = np.empty((*x.shape[:-1], 1 + d + len(iu)))
+    out[..., 0] = 1.0
+    out[..., 1 : 1 + d] = x
+    np.multiply(x[..., iu], x[..., ju], out=out[..., 1 + d :])
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _triu(d: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.triu_indices(d)
 
 
 class _JointSelection:
@@ -120,6 +129,10 @@ class RegressionDynamics:
         self.theta_g = np.asarray(theta_g)
         self.theta_c = np.asarray(theta_c)
         self.q_mean, self.q_scale, self.v_scale = np.asarray(q_mean), np.asarray(q_scale), np.asarray(v_scale)
+        n = self.n_joints
+        # rows ordered (feature f, torque j) to match the torque features of acceleration()
+        theta_tau = self.theta_minv.reshape(-1, n, n).transpose(0, 2, 1).reshape(-1, n)
+        self._stacked_theta = np.vstack([theta_tau, self.theta_g, self.theta_c])
 
     @classmethod
     def fit(
@@ -156,16 +169,21 @@ class RegressionDynamics:
     def terms(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Predicted ``M^-1 (..., n, n)``, ``M^-1 g (..., n)`` and ``M^-1 c (..., n)``."""
         n = self.n_joints
-        zq = (q - self.q_mean) / self.q_scale
-        fq = quadratic_features(zq)
-        fqv = quadratic_features(np.concatenate([zq, v / self.v_scale], axis=-1))
+        fq, fqv = self._features(q, v)
         minv = (fq @ self.theta_minv).reshape(*q.shape[:-1], n, n)
         return minv, fq @ self.theta_g, fqv @ self.theta_c
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Eq. 5.6 without the noise term, with the regressed terms."""
-        minv, minv_g, minv_c = self.terms(q, v)
-        return np.einsum("...ij,...j->...i", minv, tau) + minv_g + minv_c
+        # One product: sum_j M^-1_ij tau_j = sum_(f, j) (fq_f tau_j) theta_minv[f, i n + j].
+        fq, fqv = self._features(q, v)
+        torque_features = (fq[..., :, None] * tau[..., None, :]).reshape(*fq.shape[:-1], -1)
+        return np.concatenate([torque_features, fq, fqv], axis=-1) @ self._stacked_theta
+
+    def _features(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        zq = (q - self.q_mean) / self.q_scale
+        zqv = np.concatenate([zq, v / self.v_scale], axis=-1)
+        return quadratic_features(zq), quadratic_features(zqv)
 
 
 class ExactDynamics:

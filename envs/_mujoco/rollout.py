@@ -162,6 +162,6 @@ def trajectory_diverged(
     if not np.isfinite(states).all():
         return True
     expected = t0 + dt * np.arange(1, len(states) + 1)
-    if not np.allclose(states[:, layout.time], expected, rtol=0.0, atol=1e-6 * max(dt, 1e-12) + 1e-9):
+    if np.abs(states[:, layout.time] - expected).max(initial=0.0) > 1e-6 * dt + 1e-9:
         return True
     return bool(np.abs(states[:, layout.qvel]).max(initial=0.0) > qvel_limit)

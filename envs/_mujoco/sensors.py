@@ -14,7 +14,6 @@ depend on the sampling rate.
 """
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from envs._mujoco.dynamics import JointDynamics
 
@@ -24,7 +23,9 @@ __all__ = ["GaussianRBFs", "SavitzkyGolayDifferentiator", "VelocityErrorEncoder"
 class SavitzkyGolayDifferentiator:
     """Velocities from sampled positions by a Savitzky-Golay filter (local polynomial least squares).
 
-    The filter is linear, so for each trajectory length its matrix is built once and then applied by one product.
+    Equal to ``scipy.signal.savgol_filter(q, window, polyorder, deriv=1, delta=dt, mode="interp", axis=-2)``: a
+    fixed kernel in the interior and, within half a window of either end, the derivative of the polynomial fitted
+    to the first / last ``window`` samples. The weights are computed once.
 
     :param dt: sampling interval (s).
     :param window: odd number of samples in the local fit.
@@ -35,21 +36,26 @@ class SavitzkyGolayDifferentiator:
         if window % 2 != 1 or window <= polyorder:
             raise ValueError(f"window must be odd and larger than polyorder, got {window}, {polyorder}")
         self.dt, self.window, self.polyorder = float(dt), int(window), int(polyorder)
-        self._matrices: dict[int, np.ndarray] = {}
-
-    def matrix(self, n_samples: int) -> np.ndarray:
-        """The ``(T, T)`` differentiation matrix for ``T`` samples."""
-        if n_samples not in self._matrices:
-            window = min(self.window, n_samples if n_samples % 2 == 1 else n_samples - 1)
-            if window <= self.polyorder:
-                raise ValueError(f"{n_samples} samples are too few for a degree-{self.polyorder} fit")
-            eye = np.eye(n_samples)
-            self._matrices[n_samples] = savgol_filter(eye, window, self.polyorder, deriv=1, delta=self.dt, axis=0)
-        return self._matrices[n_samples]
+        # weights[k] gives the derivative at position k of a window from the window's samples
+        offsets = np.arange(window, dtype=np.float64)
+        weights = np.empty((window, window))
+        for k in range(window):
+            design = np.vander(offsets - k, polyorder + 1, increasing=True)
+            weights[k] = np.linalg.pinv(design)[1] / self.dt
+        self._weights = weights
 
     def __call__(self, q: np.ndarray) -> np.ndarray:
-        """Velocities ``(..., T, n)`` from positions ``(..., T, n)``."""
-        return self.matrix(q.shape[-2]) @ q
+        """Velocities ``(..., T, n)`` from positions ``(..., T, n)`` (``T >= window``)."""
+        w, h = self.window, self.window // 2
+        n_samples = q.shape[-2]
+        if n_samples < w:
+            raise ValueError(f"{n_samples} samples are fewer than the window of {w}")
+        v = np.empty_like(q, dtype=np.float64)
+        windows = np.lib.stride_tricks.sliding_window_view(q, w, axis=-2)  # (..., T - w + 1, n, w)
+        v[..., h : n_samples - h, :] = windows @ self._weights[h]
+        v[..., :h, :] = self._weights[:h] @ q[..., :w, :]
+        v[..., n_samples - h :, :] = self._weights[h + 1 :] @ q[..., n_samples - w :, :]
+        return v
 
 
 def velocity_prediction_error(q: np.ndarray, v: np.ndarray, tau: np.ndarray, dynamics: JointDynamics, dt: float) -> np.ndarray:
@@ -94,9 +100,12 @@ class GaussianRBFs:
         """``(T, k)`` bump values at the sample times."""
         return np.exp(-0.5 * ((np.asarray(times)[:, None] - self.centres[None, :]) / self.width) ** 2)
 
-    def project(self, curves: np.ndarray, times: np.ndarray) -> np.ndarray:
-        """Dot products of each curve with each bump: ``(..., T, n) -> (..., n * k)``, joint-major."""
-        proj = np.swapaxes(curves, -1, -2) @ self.basis(times)
+    def project(self, curves: np.ndarray, times: np.ndarray | None = None, basis: np.ndarray | None = None) -> np.ndarray:
+        """Dot products of each curve with each bump: ``(..., T, n) -> (..., n * k)``, joint-major.
+
+        Give the sample ``times``, or a precomputed ``basis(times)``.
+        """
+        proj = np.swapaxes(curves, -1, -2) @ (self.basis(times) if basis is None else basis)
         return proj.reshape(*proj.shape[:-2], -1)
 
 
@@ -121,7 +130,15 @@ class VelocityErrorEncoder:
         v_sensed = self.differentiator(q_sensed)
         return velocity_prediction_error(q_sensed, v_sensed, tau_cmd, self.dynamics, self.differentiator.dt)
 
-    def encode(self, q_sensed: np.ndarray, tau_cmd: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Features ``(..., n * k)`` and the error curves ``(..., T, n)`` they summarise."""
+    def encode(
+        self, q_sensed: np.ndarray, tau_cmd: np.ndarray, times: np.ndarray, basis: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Features ``(..., n * k)`` and the error curves ``(..., T, n)`` they summarise.
+
+        :param q_sensed: sensed positions ``(..., T, n)``.
+        :param tau_cmd: commanded torques ``(..., T, n)``.
+        :param times: the sample times ``(T,)``.
+        :param basis: optionally ``rbfs.basis(times)``, precomputed.
+        """
         err = self.errors(q_sensed, tau_cmd)
-        return self.rbfs.project(err, times), err
+        return self.rbfs.project(err, times, basis), err

@@ -272,6 +272,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self.data.qpos[:] = COCKED_POSTURE
         self._initial_state = self.layout.state_of(model, self.data)
         self._plan: dict[str, Any] | None = None
+        self._rbf_basis: dict[int, np.ndarray] = {}
         self.last_trial: dict[str, Any] | None = None
 
     # -------------------------------------------------------------------------------------------- gym interface
@@ -366,6 +367,44 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self.data.qvel[:] = v_rel
         return self._observation(q_rel, v_rel, release_time), float(score), True, False, info
 
+    # ----------------------------------------------------------------------------------------------- rendering
+    def film_last_trial(self, n_arm: int = 8, n_flight: int = 4) -> list[np.ndarray]:
+        """RGB frames of the last trial: ``n_arm`` of the throw up to the release, then ``n_flight`` of the dart.
+
+        Works in any render mode (offscreen); the dart is drawn in the hand, then on its ballistic path up to the
+        board's plane (or the floor).
+        """
+        if self.last_trial is None:
+            raise RuntimeError("no trial to film yet: call step() first")
+        trial = self.last_trial
+        qpos = trial["qpos"]
+        frames = []
+        for i in np.linspace(0, len(qpos) - 1, n_arm).round().astype(int):
+            tip, _ = self.tip_state(qpos[i], np.zeros(3))
+            frames.append(self._render_with_dart(qpos[i], tip, self._hand_direction(qpos[i])))
+        flight: Flight = trial["flight"]
+        p0, v0 = trial["position"], trial["velocity"]
+        if n_flight > 0 and np.isfinite(p0).all() and np.linalg.norm(v0) > 0:
+            duration = flight.flight_time if flight.reached else self._time_to_floor(p0, v0)
+            for t in np.linspace(0.0, duration, n_flight + 1)[1:]:
+                pos = p0 + v0 * t + 0.5 * self.model.opt.gravity * t * t
+                frames.append(self._render_with_dart(qpos[-1], pos, v0 + self.model.opt.gravity * t))
+        return frames
+
+    def _render_with_dart(self, qpos: np.ndarray, dart_pos: np.ndarray, direction: np.ndarray) -> np.ndarray:
+        # the dart's capsule lies along its local x axis; turn it about -y to point along ``direction``
+        angle = np.arctan2(direction[2], direction[0])
+        self.data.mocap_quat[0] = [np.cos(angle / 2), 0.0, -np.sin(angle / 2), 0.0]
+        return self.render_posture(qpos, mocap_pos=np.asarray(dart_pos)[None])
+
+    def _hand_direction(self, qpos: np.ndarray) -> np.ndarray:
+        angle = float(np.sum(qpos))
+        return np.array([np.cos(angle), 0.0, np.sin(angle)])
+
+    def _time_to_floor(self, p0: np.ndarray, v0: np.ndarray) -> float:
+        g = self.gravity
+        return float((v0[2] + np.sqrt(max(v0[2] ** 2 + 2 * g * p0[2], 0.0))) / g)
+
     # ------------------------------------------------------------------------------------------------- helpers
     def tip_state(self, qpos: np.ndarray, qvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position and linear velocity of the hand tip (where the dart leaves) at a joint state."""
@@ -391,7 +430,9 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
             if diverged:
                 features.append(np.zeros(self.encoder.dim))
             else:
-                encoded, _ = self.encoder.encode(q_sensed, tau_cmd, self.sample_times[: k + 1])
+                if k not in self._rbf_basis:  # one basis per trial length (Dart2's vary with the release)
+                    self._rbf_basis[k] = self.encoder.rbfs.basis(self.sample_times[: k + 1])
+                encoded, _ = self.encoder.encode(q_sensed, tau_cmd, self.sample_times[: k + 1], self._rbf_basis[k])
                 features.append(np.nan_to_num(encoded, nan=0.0, posinf=0.0, neginf=0.0))
         return np.concatenate(features) if features else np.zeros(0)
 

@@ -22,7 +22,8 @@
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.001" integrator="Euler"/>
   <visual>
-    <global offwidth="640" offheight="480"/>
+    <global offwidth="1280" offheight="960"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
   </visual>
 
   <default>
@@ -31,7 +32,8 @@
   </default>
 
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.3 0.35 0.4" width="256" height="256"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.9" rgb2="0.95 0.95 0.97" width="256" height="256"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.55 0.58 0.62" rgb2="0.62 0.65 0.7" width="256" height="256"/>
     <material name="grid" texture="grid" texrepeat="8 8"/>
   </asset>
 
@@ -41,9 +43,10 @@
     <!-- torso, for orientation only -->
     <geom name="torso" type="box" size="0.1 0.12 0.3" pos="-0.05 0.2 1.15" rgba="0.4 0.45 0.6 1"/>
     <!-- board: centre 2.37 m ahead of the shoulder and 1.73 m above the floor -->
-    <geom name="board" type="cylinder" size="0.225 0.01" pos="2.38 0 1.73" zaxis="1 0 0" rgba="0.1 0.1 0.1 1"/>
-    <geom name="bull" type="cylinder" size="0.02 0.011" pos="2.38 0 1.73" zaxis="1 0 0" rgba="0.8 0.1 0.1 1"/>
-    <camera name="side" pos="1.1 -3.6 1.45" xyaxes="1 0 0 0 0 1" fovy="45"/>
+    <geom name="board" type="cylinder" size="0.225 0.01" pos="2.38 0 1.73" zaxis="1 0 0" rgba="0.15 0.15 0.15 1"/>
+    <geom name="bull" type="box" size="0.011 0.3 0.012" pos="2.37 0 1.73" rgba="0.85 0.1 0.1 1"/>
+    <geom name="stand" type="cylinder" size="0.03 0.755" pos="2.42 0 0.755" rgba="0.4 0.3 0.2 1"/>
+    <camera name="side" pos="1.1 -2.9 1.6" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="upper_arm" pos="0 0 1.45">
       <joint name="shoulder" range="-1.5 3.0" actuatorfrcrange="-80 80"/>
@@ -64,7 +67,7 @@
 
     <!-- the dart in flight (rendering only, placed by the environment) -->
     <body name="dart" mocap="true" pos="-1 0 0.05">
-      <geom type="capsule" fromto="-0.06 0 0 0.06 0 0" size="0.006" rgba="0.9 0.9 0.2 1"/>
+      <geom type="capsule" fromto="-0.08 0 0 0.06 0 0" size="0.008" rgba="0.95 0.75 0.1 1"/>
     </body>
   </worldbody>
 

@@ -1,0 +1,113 @@
+"""Wall time of a batch of dart trials against the raw ``mj_step`` time of the same simulation.
+
+For each dart variant this measures, in one process:
+
+* ``mj_step``: a Python loop of ``mujoco.mj_step`` over the same model for the batch's total step count
+  (12 trials x the steps the batch simulated), the reference cost of the physics alone;
+* ``batched``: one ``step`` of :class:`~envs._mujoco.BatchedRolloutVecEnv` over 12 sub-environments on 1 thread
+  (plan + one ``mujoco.rollout`` call + read-out, sensors and auto-reset included), and its ratio to ``mj_step``
+  (target <= 1.3);
+* ``dummy``: the same 12 trials through SB3's ``DummyVecEnv`` (each environment rolls out alone), for reference;
+* the 2-thread speed-up of the batched step (target >= 1.8) and of its physics part alone (``rollout``).
+
+Times are medians over repetitions (the machine may be shared). Usage: ``python benchmarks/trials.py [--reps N]``.
+"""
+
+import argparse
+import statistics
+import time
+
+import mujoco
+import numpy as np
+from stable_baselines3.common.env_util import make_vec_env
+
+import envs  # noqa: F401  (registers the ids)
+from envs._mujoco import BatchedRolloutVecEnv
+from envs.dart import EXPLORATION_STD, GOOD_KNOTS
+
+N_TRIALS = 12
+
+
+def median_time(fn, reps: int) -> float:
+    times = []
+    for _ in range(reps):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
+    rng = np.random.default_rng(0)
+    actions = (GOOD_KNOTS + EXPLORATION_STD * rng.standard_normal((N_TRIALS, 9))).astype(np.float32)
+    vec = {
+        n: make_vec_env(env_id, n_envs=N_TRIALS, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": n})
+        for n in (1, 2)
+    }
+    dummy = make_vec_env(env_id, n_envs=N_TRIALS, seed=0)
+    for v in (*vec.values(), dummy):
+        v.reset()
+        v.step(actions)  # warm up (first-use fits, caches)
+
+    # the physics the batch simulates: its initial states and control sequences
+    tasks = vec[1].tasks
+    plans = [task.prepare_segment(a) for task, a in zip(tasks, actions, strict=True)]
+    for task in tasks:
+        task._pending = None
+    n_steps = max(len(p[1]) for p in plans)
+    total_steps = N_TRIALS * n_steps
+    model = tasks[0].model
+    data = mujoco.MjData(model)
+    controls = np.stack([np.vstack([p[1], np.repeat(p[1][-1:], n_steps - len(p[1]), axis=0)]) for p in plans])
+    flat_controls = controls.reshape(-1, model.nu)
+
+    def raw_mj_step() -> None:
+        for i in range(N_TRIALS):
+            mujoco.mj_setState(model, data, plans[i][0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            for t in range(n_steps):
+                data.ctrl[:] = flat_controls[i * n_steps + t]
+                mujoco.mj_step(model, data)
+
+    def bare_step() -> None:  # the reference without the ctrl copies: mj_step alone
+        for _ in range(total_steps):
+            mujoco.mj_step(model, data)
+
+    initial = np.stack([p[0] for p in plans])
+    results = {
+        "steps": total_steps,
+        "mj_step": median_time(bare_step, reps),
+        "mj_step+ctrl": median_time(raw_mj_step, reps),
+        "batched": median_time(lambda: vec[1].step(actions), reps),
+        "batched_2t": median_time(lambda: vec[2].step(actions), reps),
+        "dummy": median_time(lambda: dummy.step(actions), reps),
+        "rollout": median_time(lambda: vec[1]._runner.run(initial, controls), reps),
+        "rollout_2t": median_time(lambda: vec[2]._runner.run(initial, controls), reps),
+    }
+    for v in (*vec.values(), dummy):
+        v.close()
+    return results
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reps", type=int, default=40, help="repetitions per measurement")
+    args = parser.parse_args()
+    header = (
+        f"{'task':<10}{'steps':>7}{'mj_step ms':>12}{'batched ms':>12}{'ratio':>7}"
+        f"{'dummy ms':>10}{'2-thread ms':>13}{'speed-up':>10}{'rollout 1t/2t ms':>19}{'physics speed-up':>18}"
+    )
+    print(f"{N_TRIALS} trials per batch, medians of {args.reps} repetitions (ratio target <= 1.3, speed-up >= 1.8)")
+    print(header)
+    for env_id in ("Dart0-v0", "Dart1-v0", "Dart2-v0"):
+        r = benchmark_variant(env_id, args.reps)
+        ms = {k: 1e3 * v for k, v in r.items() if k != "steps"}
+        print(
+            f"{env_id:<10}{r['steps']:>7}{ms['mj_step']:>12.2f}{ms['batched']:>12.2f}{r['batched'] / r['mj_step']:>7.2f}"
+            f"{ms['dummy']:>10.2f}{ms['batched_2t']:>13.2f}{r['batched'] / r['batched_2t']:>10.2f}"
+            f"{ms['rollout']:>10.2f}/{ms['rollout_2t']:<8.2f}{r['rollout'] / r['rollout_2t']:>18.2f}"
+        )
+    print("mj_step: a Python loop of mujoco.mj_step for the same total step count and model")
+
+
+if __name__ == "__main__":
+    main()
