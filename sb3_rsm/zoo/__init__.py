@@ -1,0 +1,178 @@
+"""Run sb3-rsm's algorithms through the RL Baselines3 Zoo (rl-zoo3).
+
+``python -m sb3_rsm.zoo train --algo rsm --env Cannon1-v0`` (and ``enjoy``, ``record_video``) runs rl-zoo3's
+own scripts, so every rl-zoo3 option works, after three things are in place:
+
+- our algorithms are in rl-zoo3's algorithm table. rl-zoo3 has no plugin hook for algorithms, but every module
+  imports the one dictionary ``rl_zoo3.utils.ALGOS`` by name, so updating that dictionary in place registers
+  them everywhere (``train``, ``enjoy``, ``record_video``, the experiment manager);
+- the ``envs`` package is imported, which registers the thesis's tasks. SubprocVecEnv workers need nothing
+  more: rl-zoo3 pickles the environment spec, whose entry point (``envs.cannon:CannonEnv``, ...) the worker
+  imports by name;
+- the defaults suit this package: ``--conf-file`` is ``zoo_configs/<algo>.yml`` when that file exists,
+  ``--algo`` is ``rsm``, ``--device`` is ``cpu`` (the controllers are tiny), and ``enjoy`` / ``record_video``
+  read ``-f logs`` (train's default) instead of downloading from the Hugging Face hub. Defaults are placed
+  before the user's arguments, so anything given on the command line wins.
+
+Importing this package does not import rl-zoo3 (it patches Gymnasium's ``TimeLimit`` globally); only
+:func:`main` and :func:`register` do.
+"""
+
+from __future__ import annotations
+
+import argparse
+import runpy
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from stable_baselines3.common.utils import LinearSchedule
+
+from sb3_rsm import ALGOS
+
+__all__ = ["CONFIG_DIR", "SCRIPTS", "config_file", "learning_rate_from_config", "main", "register"]
+
+#: where the hyperparameter files live (a checkout's or editable install's top level)
+CONFIG_DIR: Path = Path(__file__).resolve().parents[2] / "zoo_configs"
+
+#: the rl-zoo3 scripts this entry point runs
+SCRIPTS: tuple[str, ...] = ("train", "enjoy", "record_video", "plot_train", "plot_from_file", "all_plots")
+
+_LINEAR_PREFIXES = ("lin", "linear")
+
+
+def config_file(algo: str) -> Path:
+    """The hyperparameter file of ``algo`` (it exists for every key of :data:`sb3_rsm.ALGOS`)."""
+    return CONFIG_DIR / f"{algo}.yml"
+
+
+def learning_rate_from_config(value: Any) -> float | LinearSchedule:
+    """A YAML ``learning_rate``: a number (constant) or ``"lin_X"`` (X decaying linearly to 0).
+
+    Same meaning as rl-zoo3's preprocessing, but the schedule is SB3's own ``LinearSchedule`` and a constant
+    stays a float, so a saved model unpickles without importing rl-zoo3 (rl-zoo3's ``SimpleLinearSchedule``
+    would drag it into every later ``load``).
+    """
+    if isinstance(value, bool):  # bool is an int: refuse "learning_rate: true"
+        raise ValueError(f"learning_rate must be a number or 'lin_<value>', got {value!r}")
+    if isinstance(value, int | float):
+        return float(value)
+    if isinstance(value, str):
+        prefix, _, number = value.partition("_")
+        if prefix in _LINEAR_PREFIXES:
+            try:
+                return LinearSchedule(float(number), 0.0, 1.0)
+            except ValueError:
+                pass
+    if callable(value):  # already a schedule (e.g. from a Python config or the optimiser)
+        return value
+    raise ValueError(f"learning_rate must be a number or 'lin_<value>', got {value!r}")
+
+
+def register() -> None:
+    """Put our algorithms (and their hyperparameter samplers) into rl-zoo3's tables; import ``envs``."""
+    import envs  # noqa: F401  (registers Cannon0-v0 ... Quadruped3-v0)
+    import rl_zoo3.exp_manager
+    import rl_zoo3.hyperparams_opt
+    import rl_zoo3.train
+    import rl_zoo3.utils
+
+    clash = {key for key in ALGOS if rl_zoo3.utils.ALGOS.get(key, ALGOS[key]) is not ALGOS[key]}
+    if clash:
+        raise RuntimeError(f"rl-zoo3 already has different algorithms named {sorted(clash)}")
+    rl_zoo3.utils.ALGOS.update(ALGOS)  # the dictionary every rl-zoo3 module imported
+    for key in ALGOS:
+        rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.setdefault(key, _sample_episodic_params)
+        rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER.setdefault(key, _convert_episodic_params)
+    rl_zoo3.train.ExperimentManager = _experiment_manager_class()  # train() looks the class up by name
+
+
+def _experiment_manager_class() -> type:
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    class EpisodicExperimentManager(ExperimentManager):
+        """rl-zoo3's experiment manager with :func:`learning_rate_from_config` for ``learning_rate``."""
+
+        @staticmethod
+        def _preprocess_schedules(hyperparams: dict[str, Any]) -> dict[str, Any]:
+            learning_rate = hyperparams.pop("learning_rate", None)
+            hyperparams = ExperimentManager._preprocess_schedules(hyperparams)
+            if learning_rate is not None:
+                hyperparams["learning_rate"] = learning_rate_from_config(learning_rate)
+            return hyperparams
+
+    return EpisodicExperimentManager
+
+
+def _sample_episodic_params(trial: Any, n_actions: int, n_envs: int, additional_args: dict[str, Any]) -> dict[str, Any]:
+    """Optuna search space of ``-optimize``: the step length (in exploration stds) and its schedule."""
+    del n_actions, n_envs, additional_args
+    learning_rate = trial.suggest_float("learning_rate", 0.03, 10.0, log=True)
+    schedule = trial.suggest_categorical("lr_schedule", ["constant", "linear"])
+    return _convert_episodic_params({"learning_rate": learning_rate, "lr_schedule": schedule})
+
+
+def _convert_episodic_params(params: dict[str, Any]) -> dict[str, Any]:
+    params = dict(params)
+    if params.pop("lr_schedule", "constant") == "linear":
+        params["learning_rate"] = LinearSchedule(params["learning_rate"], 0.0, 1.0)
+    return params
+
+
+# --- the command line ----------------------------------------------------------------------------------------
+
+
+def _defaults(script: str, args: Sequence[str]) -> list[str]:
+    """Arguments that go *before* the user's (argparse keeps the last value given, so the user's win)."""
+    if script not in ("train", "enjoy", "record_video"):
+        return []
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="rsm")
+    algo = parser.parse_known_args(args)[0].algo
+    defaults = ["--algo", "rsm"]
+    if script == "train":
+        defaults += ["--device", "cpu"]
+        if config_file(algo).is_file():
+            defaults += ["--conf-file", str(config_file(algo))]
+    else:
+        defaults += ["-f", "logs"]
+        if script == "enjoy":
+            defaults += ["--device", "cpu"]
+    return defaults
+
+
+def _script(name: str) -> Callable[[], None]:
+    if name == "train":
+        from rl_zoo3.train import train
+
+        return train
+    if name == "enjoy":
+        from rl_zoo3.enjoy import enjoy
+
+        return enjoy
+    if name == "record_video":  # a module with its code under `if __name__ == "__main__"`
+        return lambda: runpy.run_module("rl_zoo3.record_video", run_name="__main__", alter_sys=False)
+    from rl_zoo3 import plots  # needs seaborn and pytablewriter
+
+    return getattr(plots, name)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m sb3_rsm.zoo SCRIPT [rl-zoo3 options]``, SCRIPT one of :data:`SCRIPTS`."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in SCRIPTS:
+        print(f"usage: python -m sb3_rsm.zoo {{{','.join(SCRIPTS)}}} [rl-zoo3 options]  (SCRIPT --help for them)")
+        print(f"algorithms: {', '.join(ALGOS)} (and rl-zoo3's); configs: {CONFIG_DIR}")
+        if argv and argv[0] not in ("-h", "--help"):
+            raise SystemExit(f"unknown script {argv[0]!r}")
+        return
+    script, args = argv[0], argv[1:]
+    register()
+    run = _script(script)
+    old_argv = sys.argv
+    sys.argv = [f"sb3_rsm.zoo {script}", *_defaults(script, args), *args]  # rl-zoo3's scripts parse sys.argv
+    try:
+        run()
+    finally:
+        sys.argv = old_argv
