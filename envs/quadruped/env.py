@@ -79,6 +79,9 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     | ``Quadruped2-v0`` | 1 per trial | OU actuator noise (eq. 3.5/3.6), noisy joint angles | foot forces on RBFs (8) |
     | ``Quadruped3-v0`` | every 0.3 s (10) | as Quadruped2 | as Quadruped2 |
 
+    In Quadruped1/3 the agent chooses a new action (the same 24 parameters, freshly explored) every 0.3 s; with
+    sb3_rsm's ``ConstantPolicy`` that needs ``resample="step"``, else one draw per trial makes them Quadruped0/2.
+
     The default initial policy (:attr:`default_action`) is a slow trot: 0.49 m in a trial (0.16 m/s) without
     noise. Faster gaits lie nearby: 20 steps of finite-difference hill climbing (48 trials each, 0.1 rad per
     step) reach about 4.9 m per trial (1.6 m/s), :data:`~envs.quadruped.gait.FAST_ACTION`; three steps of 16
@@ -156,7 +159,8 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     :param variant: 0, 1, 2 or 3 (see the table).
     :param render_mode: ``None`` or ``"rgb_array"`` (offscreen).
     :param sensor_encoding: ``"feet"``, ``"vpe"`` or ``"feet+vpe"`` (see :mod:`envs.quadruped.sensors`);
-        Quadruped2/3 only.
+        Quadruped2/3 only. The velocity prediction error fits its regression once per process (about 1 s) and
+        adds about 15 ms per trial; here it explains the score less well than the foot forces.
     :param n_rbf: Gaussian RBFs per sensed curve.
     :param noise_scale: factor on all the noise of Quadruped2/3 (actuator and sensor); 0 switches it off.
     :param record_streams: put the raw streams in ``info``.
