@@ -1,0 +1,127 @@
+"""Learning-curve statistics, computed by streaming over the run files of a cell.
+
+Per step, the mean and 95 % CI of the mean trial score (and, on the cannon, of the exact V(theta)) come
+from running (Welford) sums, so memory does not grow with the number of runs beyond a few scalars per
+run (needed to pair runs across estimators). The *verdict curve* of a cell, on which areas under the
+curve, effect sizes and verdicts are computed, is the exact V(theta) on the cannon (the same expectation
+as the mean trial score, without the trial noise) and the mean trial score elsewhere.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from sb3_rsm.experiments.registry import Cell
+from sb3_rsm.experiments.runner import CellPlan
+from sb3_rsm.experiments.storage import ResultStore
+from sb3_rsm.experiments.verdicts import Estimate, mean_estimate
+
+__all__ = ["CellStats", "RunningCurve", "cell_stats"]
+
+
+class RunningCurve:
+    """Mean and variance per step of curves added one at a time (Welford's update)."""
+
+    def __init__(self) -> None:
+        self.n = 0
+        self._mean: np.ndarray | None = None
+        self._m2: np.ndarray | None = None
+
+    def add(self, curve: np.ndarray) -> None:
+        curve = np.asarray(curve, dtype=np.float64)
+        if self._mean is None:
+            self._mean, self._m2 = np.zeros_like(curve), np.zeros_like(curve)
+        assert self._m2 is not None
+        self.n += 1
+        delta = curve - self._mean
+        self._mean += delta / self.n
+        self._m2 += delta * (curve - self._mean)
+
+    @property
+    def mean(self) -> np.ndarray:
+        return np.array([]) if self._mean is None else self._mean.copy()
+
+    @property
+    def half_width(self) -> np.ndarray:
+        """Half-width of the t-based 95 % CI of the mean, per step (inf for a single run)."""
+        if self._m2 is None:
+            return np.array([])
+        if self.n < 2:
+            return np.full_like(self._m2, np.inf)
+        sd = np.sqrt(self._m2 / (self.n - 1))
+        return stats.t.ppf(0.975, self.n - 1) * sd / math.sqrt(self.n)
+
+
+@dataclass
+class CellStats:
+    """Aggregates of one cell.
+
+    :param plan: the cell's plan
+    :param scores: mean trial score per hill-climbing step
+    :param values: exact V(theta) before every step and after the last (cannon only)
+    :param auc: per run, the mean of the verdict curve over the steps
+    :param final: per run, the verdict curve's last point
+    :param initial: per run, the verdict curve's first point
+    :param final_score: per run, the mean trial score of the last step
+    :param seconds: per-run wall times
+    """
+
+    plan: CellPlan
+    scores: RunningCurve = field(default_factory=RunningCurve)
+    values: RunningCurve | None = None
+    auc: dict[int, float] = field(default_factory=dict)
+    final: dict[int, float] = field(default_factory=dict)
+    initial: dict[int, float] = field(default_factory=dict)
+    final_score: dict[int, float] = field(default_factory=dict)
+    seconds: list[float] = field(default_factory=list)
+
+    @property
+    def cell(self) -> Cell:
+        return self.plan.cell
+
+    @property
+    def n_runs(self) -> int:
+        return self.scores.n
+
+    @property
+    def verdict_curve(self) -> RunningCurve:
+        return self.values if self.values is not None else self.scores
+
+    def estimate(self, which: str) -> Estimate:
+        """Mean and CI over runs of ``"auc"``, ``"final"``, ``"initial"`` or ``"final_score"``."""
+        return mean_estimate(list(getattr(self, which).values()))
+
+    def trials_to(self, target: float) -> int | None:
+        """Trials spent before the mean verdict curve first reaches ``target`` (None: never)."""
+        curve = self.verdict_curve.mean
+        hits = np.flatnonzero(curve >= target)
+        return int(hits[0]) * self.cell.protocol.n_trials if hits.size else None
+
+    def fraction_reaching(self, target: float) -> float:
+        values = list(self.final.values())
+        return float(np.mean(np.asarray(values) >= target)) if values else math.nan
+
+
+def cell_stats(plan: CellPlan, runs: int, store: ResultStore, seed: int = 0) -> CellStats:
+    """Stream over the first ``runs`` run files of ``plan`` (missing or corrupt ones are skipped)."""
+    result = CellStats(plan, values=RunningCurve() if plan.cell.task.is_cannon else None)
+    for job in plan.jobs(runs, seed):
+        data = store.load(job)
+        if data is None:
+            continue
+        scores = np.asarray(data["scores"], dtype=np.float64)
+        result.scores.add(scores)
+        curve = scores
+        if result.values is not None:
+            curve = np.asarray(data["values"], dtype=np.float64)
+            result.values.add(curve)
+        result.auc[job.run] = float(curve.mean())
+        result.final[job.run] = float(curve[-1])
+        result.initial[job.run] = float(curve[0])
+        result.final_score[job.run] = float(scores[-1])
+        result.seconds.append(float(data.get("seconds", math.nan)))
+    return result

@@ -1,0 +1,90 @@
+"""Command line of ``python -m sb3_rsm.experiments``."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+from sb3_rsm.experiments.backends import BACKENDS
+from sb3_rsm.experiments.registry import EXPERIMENTS, PROFILES, experiments_for
+
+__all__ = ["DEFAULT_OUT", "main", "parser"]
+
+#: results live outside the repository unless ``--out`` says otherwise
+DEFAULT_OUT = Path(os.environ.get("SB3_RSM_EXPERIMENTS", Path.home() / "sb3_rsm_experiments"))
+
+_EPILOG = """\
+examples:
+  python -m sb3_rsm.experiments --figures 4.3 4.5 5.3 --profile quick --out /tmp/thesis
+  python -m sb3_rsm.experiments --profile full --workers 2 --out /data/thesis      # resumes where it stopped
+  python -m sb3_rsm.experiments --backend ray --address auto --profile full --out /data/thesis
+  python -m sb3_rsm.experiments --report-only --out /data/thesis                  # re-aggregate what is on disk
+  python -m sb3_rsm.experiments --list
+
+figures: """ + ", ".join(f"{k} ({v.caption})" for k, v in EXPERIMENTS.items())
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m sb3_rsm.experiments",
+        description="Reproduce the learning curves of Lawrence (2009) with sb3-rsm's algorithms: runs, PNGs, a report.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--figures", nargs="*", default=None, help="figure ids (4.3 ... 5.8) or cannon/dart/quadruped; default all")
+    p.add_argument("--profile", choices=sorted(PROFILES), default="quick", help="run counts (default quick)")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel workers (default: CPU count)")
+    p.add_argument("--backend", choices=BACKENDS, default="process", help="local processes (default) or Ray")
+    p.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray runtime)")
+    p.add_argument("--seed", type=int, default=0, help="seed of run 0; run r uses seed + r (default 0)")
+    p.add_argument("--no-gradient", action="store_true", help="skip the gradient-quality study")
+    p.add_argument("--report-only", action="store_true", help="do not run anything; aggregate what is on disk")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--list", action="store_true", help="list the figures, profiles and the planned work, then exit")
+    return p
+
+
+def _list(args: argparse.Namespace) -> None:
+    from sb3_rsm.experiments.storage import ResultStore
+    from sb3_rsm.experiments.sweep import plan_sweep
+
+    for name, profile in PROFILES.items():
+        print(f"profile {name}: {profile.description}; runs {profile.runs}")
+    plan = plan_sweep(experiments_for(args.figures), PROFILES[args.profile], seed=args.seed, gradient=not args.no_gradient)
+    store = ResultStore(args.out)
+    for experiment in plan.experiments:
+        print(f"figure {experiment.figure}: {experiment.caption}")
+    jobs = plan.all_jobs()
+    done = sum(store.is_done(j) for j in jobs)
+    print(f"{args.profile}: {len(plan.cells)} curves, {len(jobs)} jobs, {done} already in {args.out}")
+    for key, why in plan.unavailable.items():
+        print(f"unavailable: {key}: {why}")
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    args = parser().parse_args(argv)
+    if args.list:
+        _list(args)
+        return
+    from sb3_rsm.experiments.pipeline import reproduce
+
+    outcome = reproduce(
+        experiments_for(args.figures),
+        PROFILES[args.profile],
+        args.out,
+        workers=args.workers,
+        backend=args.backend,
+        address=args.address,
+        seed=args.seed,
+        gradient=not args.no_gradient,
+        run=not args.report_only,
+        progress=not args.no_progress,
+    )
+    width = max((len(r.claim.text) for r in outcome.claims), default=0)
+    for result in outcome.claims:
+        print(f"  {result.claim.figure:>4}  {result.claim.text[:90]:<{min(width, 90)}}  {result.verdict}")
+    if outcome.summary.failed:
+        raise SystemExit(f"{len(outcome.summary.failed)} jobs failed twice; see {outcome.report}")

@@ -1,0 +1,207 @@
+"""How accurate is each estimator at the thesis's batch size? Mean squared error against a reference gradient.
+
+For every task and a few fixed policies (the initial plan and a partly learned one, half-way from it to a
+known good plan), the job draws ``n_batches`` independent batches of ``n`` trials with Gaussian exploration,
+eligibilities psi = Sigma_e^-1 (a - theta) (one per decision), and applies every estimator to the *same*
+batches through :func:`sb3_rsm.estimators.estimate` (common random numbers across estimators).
+
+Reference gradient:
+
+- cannon: the exact gradient of V (:func:`envs.cannon.expected_score_grad`, Gauss-Hermite, exploration and
+  actuator noise included);
+- elsewhere: the RSM estimator (response surface control variate, nearly unbiased) on all the *other*
+  batches pooled (leave-one-out, so the reference is independent of the batch it judges). Its own error,
+  about MSE(rsm) / (n_batches - 1), adds the same amount to every estimator's MSE and so pulls the ratios
+  towards 1; the table reports it.
+
+Units: natural estimators return F^-1 grad V with F = T Sigma_e^-1 (the whole trial's Fisher information,
+as in ``shared/spec/estimators.md``); they are mapped back to the plain gradient with that analytic F. All
+errors are measured in exploration-normalised coordinates z = theta / sigma_e (the gradient times sigma_e),
+where Gaussian exploration is isotropic, so angles and speeds (or knots and Fourier terms) weigh alike.
+
+The table's variance-reduction ratio is MSE(baseline) / MSE(estimator): above 1 the estimator is more
+accurate than the baseline estimator.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sb3_rsm.experiments.runner import env_steps_per_trial, make_env
+
+__all__ = ["GradientJob", "partly_learned_policy", "run_gradient_quality", "summarize_ratio"]
+
+_BOOTSTRAP = 400
+
+
+@dataclass(frozen=True)
+class GradientJob:
+    """The estimators' errors on one task at one fixed policy.
+
+    :param job_id: file name under ``gradient/``
+    :param label: the task's label
+    :param env_id: the task
+    :param env_kwargs: JSON of the ``gym.make`` keywords
+    :param policy_label: ``"initial"`` or ``"partly learned"``
+    :param theta: the policy
+    :param exploration_std: sigma_e per parameter
+    :param estimators: JSON mapping estimator name to its options (``ridge``, ...)
+    :param n_trials: trials per batch (the thesis's n)
+    :param resample: ``"trial"`` or ``"step"``
+    :param n_batches: repeated batches
+    :param seed: seed of exploration and environment noise
+    :param exact: the cannon: use the exact gradient as reference
+    """
+
+    job_id: str
+    label: str
+    env_id: str
+    env_kwargs: str
+    policy_label: str
+    theta: tuple[float, ...]
+    exploration_std: tuple[float, ...]
+    estimators: str
+    n_trials: int
+    resample: str
+    n_batches: int
+    seed: int
+    exact: bool
+
+    @property
+    def key(self) -> str:
+        return f"gradient/{self.job_id}"
+
+    def execute(self) -> dict[str, Any]:
+        return run_gradient_quality(self)
+
+    def is_valid(self, result: dict[str, Any]) -> bool:
+        return result.get("n_batches") == self.n_batches and set(result.get("mse", {})) == set(json.loads(self.estimators))
+
+
+def _simulate(job: GradientJob) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
+    """psi (B n, T, d), rewards (B n, T), sensors (B n, d_s) of the job's trials, and the environment."""
+    env = make_env(job.env_id, json.loads(job.env_kwargs))
+    rng = np.random.default_rng(job.seed)
+    env.reset(seed=job.seed)
+    theta, std = np.asarray(job.theta), np.asarray(job.exploration_std)
+    steps = env_steps_per_trial(env)
+    decisions = steps if job.resample == "step" else 1
+    low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
+    total = job.n_batches * job.n_trials
+    psi = np.zeros((total, decisions, theta.size))
+    rewards = np.zeros((total, decisions))
+    sensors: list[np.ndarray] = []
+    for i in range(total):
+        env.reset()
+        info: dict[str, Any] = {}
+        for step in range(steps):
+            t = step if decisions > 1 else 0
+            if step == 0 or decisions > 1:
+                eps = rng.standard_normal(theta.size) * std
+                psi[i, t] = eps / std**2
+                action = np.clip(theta + eps, low, high)  # as the algorithms clip before env.step
+            _, reward, terminated, truncated, info = env.step(action)
+            rewards[i, t] += float(reward)
+            if terminated or truncated:
+                break
+        sensors.append(np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1))
+    return psi, rewards, np.array(sensors), env
+
+
+def _reference_exact(job: GradientJob, env: Any) -> np.ndarray:
+    from envs.cannon import expected_score_grad
+
+    unwrapped = env.unwrapped
+    cov = unwrapped.total_cov(np.diag(np.square(job.exploration_std)))
+    return expected_score_grad(np.asarray(job.theta), cov, unwrapped.target_distance)
+
+
+def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
+    """Each estimator's MSE (exploration-normalised units) over the job's batches; see the module docstring."""
+    from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate
+
+    start = time.perf_counter()
+    warnings.filterwarnings("ignore")
+    psi, rewards, sensors, env = _simulate(job)
+    std = np.asarray(job.exploration_std)
+    n, B, T = job.n_trials, job.n_batches, psi.shape[1]
+    psi_cov = np.diag(std**-2)
+    fisher_scale = T / std**2  # F = T Sigma_e^-1 (diagonal): plain = F g_natural
+    batches = [slice(b * n, (b + 1) * n) for b in range(B)]
+    options: dict[str, dict[str, float]] = json.loads(job.estimators)
+
+    if job.exact:
+        exact = _reference_exact(job, env)
+        references = np.tile(exact, (B, 1))
+    else:  # leave-one-out RSM on the other batches
+        references = np.empty((B, std.size))
+        for b, rows in enumerate(batches):
+            keep = np.ones(B * n, dtype=bool)
+            keep[rows] = False
+            references[b] = estimate("rsm", psi[keep], rewards[keep], psi_cov)
+    env.close()
+
+    squared_errors: dict[str, np.ndarray] = {}
+    for method, opts in options.items():
+        errors = np.empty(B)
+        for b, rows in enumerate(batches):
+            g = estimate(
+                method, psi[rows], rewards[rows], psi_cov, sensors[rows] if method in SENSOR_METHODS else None, **opts
+            )
+            if method in NATURAL_METHODS:
+                g = fisher_scale * g
+            errors[b] = float(np.sum((std * (g - references[b])) ** 2))
+        squared_errors[method] = errors
+    signal = float(np.mean(np.sum((std * references) ** 2, axis=1)))
+    mse = {m: float(e.mean()) for m, e in squared_errors.items()}
+    ratios = {m: summarize_ratio(squared_errors.get("baseline"), e, job.seed) for m, e in squared_errors.items()}
+    reference_mse = 0.0 if job.exact else mse.get("rsm", float("nan")) / max(B - 1, 1)
+    return {
+        "label": job.label,
+        "policy": job.policy_label,
+        "n_trials": n,
+        "n_batches": B,
+        "decisions": T,
+        "reference": "exact" if job.exact else "leave-one-out rsm",
+        "signal": signal,
+        "reference_mse": reference_mse,
+        "mse": mse,
+        "ratio": ratios,
+        "seconds": time.perf_counter() - start,
+    }
+
+
+def summarize_ratio(baseline: np.ndarray | None, errors: np.ndarray, seed: int) -> list[float]:
+    """MSE(baseline) / MSE(estimator) with a paired bootstrap 95 % CI over batches: [ratio, low, high]."""
+    if baseline is None:
+        return [float("nan")] * 3
+    ratio = float(baseline.mean() / errors.mean())
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(0, errors.size, size=(_BOOTSTRAP, errors.size))
+    boot = baseline[picks].mean(axis=1) / errors[picks].mean(axis=1)
+    low, high = np.percentile(boot, [2.5, 97.5])
+    return [ratio, float(low), float(high)]
+
+
+def partly_learned_policy(family: str, initial: np.ndarray, total_cov: np.ndarray | None = None) -> np.ndarray:
+    """Half-way from the initial plan to a known good one (cannon: the exact optimum; dart: ``GOOD_KNOTS``;
+    quadruped: ``FAST_ACTION``)."""
+    if family == "cannon":
+        from envs.cannon import optimal_policy
+
+        good = optimal_policy(total_cov).policy
+    elif family == "dart":
+        from envs.dart import GOOD_KNOTS
+
+        good = GOOD_KNOTS
+    else:
+        from envs.quadruped.gait import FAST_ACTION
+
+        good = FAST_ACTION
+    return initial + 0.5 * (np.asarray(good) - initial)

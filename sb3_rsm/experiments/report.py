@@ -1,0 +1,316 @@
+"""The Markdown report: every figure with its curves' numbers, the thesis's claims and their verdicts.
+
+Sections: a summary of all verdicts; the hyperparameters and where they came from (defaults flagged);
+per figure the PNG, a table per curve (final point with 95 % CI, area under the curve, trials to the
+task's target) and the claims with effect sizes and verdicts; the cannon's analytic optimum; the
+gradient-quality table; failed runs and unavailable tasks; cost (measured per-run times and the full
+profile's projection).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sb3_rsm.experiments.aggregate import CellStats
+from sb3_rsm.experiments.analytic import CannonOptimumRow
+from sb3_rsm.experiments.cost import CostEstimate
+from sb3_rsm.experiments.evaluate import ClaimResult
+from sb3_rsm.experiments.registry import Cell, Experiment
+from sb3_rsm.experiments.sweep import SweepPlan, task_key
+from sb3_rsm.experiments.verdicts import NEGLIGIBLE, SUBSTANTIAL
+
+__all__ = ["ReportInputs", "write_report"]
+
+_MARK = {"holds": "holds", "does not hold": "**does not hold**", "inconclusive": "_inconclusive_"}
+
+
+@dataclass
+class ReportInputs:
+    """Everything the report shows (see :func:`write_report`)."""
+
+    plan: SweepPlan
+    stats: dict[Cell, CellStats]
+    claims: list[ClaimResult]
+    targets: dict[Cell, float]
+    figures: dict[str, Path]
+    optima: list[CannonOptimumRow]
+    gradient: list[dict[str, Any]]
+    failures: list[dict[str, Any]]
+    cost: CostEstimate | None
+    workers: int
+    run_info: dict[str, str] = field(default_factory=dict)
+
+
+def _fmt(x: float, digits: int = 4) -> str:
+    if x is None or not math.isfinite(x):
+        return "n/a"
+    return f"{x:.{digits}g}"
+
+
+def _ci(stats: CellStats, which: str) -> str:
+    e = stats.estimate(which)
+    if e.n == 0:
+        return "n/a"
+    if e.n == 1:
+        return _fmt(e.mean)
+    return f"{_fmt(e.mean)} ± {_fmt(e.half_width, 2)}"
+
+
+def _table(header: list[str], rows: Iterable[list[str]]) -> list[str]:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c).replace("|", "/") for c in row) + " |" for row in rows]
+    return lines
+
+
+def _verdict_text(result: ClaimResult, unavailable: set[str]) -> str:
+    labels = {c.task.label for c in result.claim.cells if task_key(c.task) in unavailable}
+    if labels:
+        return f"not run ({', '.join(sorted(labels))} unavailable)"
+    v = result.verdict
+    return _MARK.get(v.verdict, v.verdict) + (f" ({v.note})" if v.note else "")
+
+
+def _claim_rows(results: list[ClaimResult], unavailable: set[str]) -> list[list[str]]:
+    rows = []
+    for result in results:
+        measured = "<br>".join(
+            f"{p.description}: effect {p.effect} → {p.verdict}" + (f" — {p.detail}" if p.detail else "") for p in result.parts
+        )
+        rows.append([result.claim.text, f"§{result.claim.section}", measured, _verdict_text(result, unavailable)])
+    return rows
+
+
+def _curve_rows(experiment: Experiment, inputs: ReportInputs) -> list[list[str]]:
+    rows = []
+    for panel in experiment.panels:
+        for estimator in panel.estimators:
+            cell = panel.cell(estimator)
+            s = inputs.stats.get(cell)
+            if s is None or s.n_runs == 0:
+                rows.append([panel.task.label, estimator, "0", "", "", "", "", ""])
+                continue
+            target = inputs.targets.get(cell)
+            trials = s.trials_to(target) if target is not None else None
+            reach = s.fraction_reaching(target) if target is not None else math.nan
+            rows.append(
+                [
+                    panel.task.label,
+                    estimator,
+                    str(s.n_runs),
+                    _ci(s, "final_score"),
+                    _ci(s, "final") if panel.task.is_cannon else "",
+                    _ci(s, "auc"),
+                    "never" if trials is None and target is not None else str(trials),
+                    f"{100 * reach:.0f} %" if math.isfinite(reach) else "n/a",
+                ]
+            )
+    return rows
+
+
+def _config_rows(plan: SweepPlan) -> list[list[str]]:
+    rows = []
+    for cell, cp in plan.cells.items():
+        kw = cp.config.kwargs
+        extra = {k: kw[k] for k in ("ridge", "sensor_ridge", "sensor_penalty", "max_step", "std_learning_rate") if k in kw}
+        flag = "⚠ " if cp.config.is_default else ""
+        rows.append(
+            [
+                cell.task.label,
+                cell.estimator,
+                cp.config.algo,
+                flag + cp.config.source,
+                str(kw.get("learning_rate")),
+                str(kw.get("exploration_std")),
+                str(kw.get("step_rule", "normalized")),
+                ", ".join(f"{k}={_fmt(float(v), 3)}" for k, v in extra.items()),
+                "; ".join(cp.config.notes),
+            ]
+        )
+    return rows
+
+
+def _gradient_lines(gradient: list[dict[str, Any]]) -> list[str]:
+    if not gradient:
+        return ["_No gradient-quality results (not run, or the tasks are unavailable)._"]
+    estimators = ["baseline", "rsm", "rsm_sensor", "natural_baseline", "natural_rsm", "natural_sensor"]
+    present = [e for e in estimators if any(e in g["mse"] for g in gradient)]
+    header = ["task", "policy", "n", "batches", "reference", "signal |sigma_e * g|²", "baseline MSE", *present]
+    rows = []
+    for g in gradient:
+        cells = []
+        for e in present:
+            if e not in g["ratio"]:
+                cells.append("")
+                continue
+            r, lo, hi = g["ratio"][e]
+            cells.append(f"{_fmt(r, 3)} [{_fmt(lo, 2)}, {_fmt(hi, 2)}]")
+        ref = g["reference"] + ("" if g["reference"] == "exact" else f" (its MSE ≈ {_fmt(g['reference_mse'], 2)})")
+        rows.append(
+            [
+                g["label"],
+                g["policy"],
+                str(g["n_trials"]),
+                str(g["n_batches"]),
+                ref,
+                _fmt(g["signal"], 3),
+                _fmt(g["mse"].get("baseline", math.nan), 3),
+                *cells,
+            ]
+        )
+    return [
+        "Variance-reduction ratio MSE(baseline) / MSE(estimator) at the thesis's n, with a paired bootstrap 95 % CI "
+        "over the batches (> 1: more accurate than the baseline estimator). Errors are measured in "
+        "exploration-normalised coordinates (gradient times sigma_e); natural estimators are mapped to the plain "
+        "gradient with the analytic Fisher matrix, ∇V = F g_nat with F = T Sigma_e^-1. Reference: the exact gradient on "
+        "the cannon; elsewhere the RSM estimator on all other batches pooled (leave-one-out), whose own MSE is shown "
+        "(it inflates every estimator's MSE alike and pulls ratios towards 1). The policies are the initial plan and "
+        "one half-way to a known good plan (cannon: the exact optimum; dart: GOOD_KNOTS; quadruped: FAST_ACTION).",
+        "",
+        *_table(header, rows),
+    ]
+
+
+def write_report(inputs: ReportInputs, path: Path) -> Path:
+    """Write the Markdown report to ``path``."""
+    plan = inputs.plan
+    unavailable = set(plan.unavailable)
+    lines = [
+        "# Lawrence (2009), *Efficient Motor Control Learning*: learning curves reproduced with sb3-rsm",
+        "",
+        f"Profile **{plan.profile.name}** ({plan.profile.description}); runs per curve: "
+        + ", ".join(f"{k} {v}" for k, v in plan.profile.runs.items())
+        + f"; run r uses seed {plan.seed} + r for every estimator (paired runs).",
+    ]
+    if inputs.run_info:
+        lines += ["", *[f"- {k}: {v}" for k, v in inputs.run_info.items()]]
+    lines += [
+        "",
+        "**How claims are judged.** Each comparison uses the paired per-run difference of the area under the "
+        "curve (the mean score over all hill-climbing steps; on the cannon the exact V(theta), elsewhere the mean trial "
+        "score), divided by the baseline estimator's mean improvement over the run on that task: an *effect* of "
+        "+0.05 means A's curve lies, averaged over the run, 5 % of the baseline's whole gain above B's. "
+        f"Better: holds when the 95 % CI lies above 0, does not hold when it lies below {NEGLIGIBLE:g} (no "
+        f"meaningful gain); 'substantially': the estimate must reach {SUBSTANTIAL:g} (does not hold when the CI lies "
+        f"below {SUBSTANTIAL:g}); 'slight' is judged like 'better'. 'Larger gain on X than on Y' compares two effects "
+        "(independent CIs). Anything else is inconclusive at this run count. A claim with several parts holds when "
+        "all parts hold.",
+        "",
+        "## Summary of verdicts",
+        "",
+        *_table(
+            ["figure", "claim", "verdict"],
+            ([r.claim.figure, r.claim.text, _verdict_text(r, unavailable)] for r in inputs.claims),
+        ),
+        "",
+    ]
+    for experiment in plan.experiments:
+        lines += [f"## Figure {experiment.figure}: {experiment.caption} (§{experiment.section})", ""]
+        figure = inputs.figures.get(experiment.figure)
+        if figure is not None:
+            lines += [f"![Figure {experiment.figure}]({figure.name})", ""]
+        lines += _table(
+            [
+                "task",
+                "estimator",
+                "runs",
+                "final mean trial score",
+                "final exact V(theta)",
+                "AUC (verdict curve)",
+                "trials to target",
+                "runs at target at the end",
+            ],
+            _curve_rows(experiment, inputs),
+        )
+        targets = sorted(
+            {f"{c.task.label}: {_fmt(t)}" for c, t in inputs.targets.items() if c.task in {p.task for p in experiment.panels}}
+        )
+        lines += ["", "Targets: " + "; ".join(targets) + " (cannon: twice the optimal E[d²]; see `registry.py`).", ""]
+        results = [r for r in inputs.claims if r.claim.figure == experiment.figure]
+        if results:
+            lines += _table(["claim", "thesis", "measured (effect [95 % CI])", "verdict"], _claim_rows(results, unavailable))
+            lines += [""]
+    if inputs.optima:
+        lines += ["## The cannon's optimum (§3.1.2): exact vs eq. 3.3, d0 = 1000 m", ""]
+        lines += _table(
+            [
+                "noise",
+                "diag of total cov",
+                "exact optimum (deg, m/s)",
+                "exact E[d²]",
+                "eq. 3.3 (deg, m/s)",
+                "E[d²] at eq. 3.3",
+            ],
+            (
+                [
+                    r.setting,
+                    f"({r.total_cov_diag[0]:g}, {r.total_cov_diag[1]:g})",
+                    f"({r.exact[0]:.4f}, {r.exact[1]:.4f})",
+                    f"{r.exact_miss:.3f}",
+                    f"({r.eq33[0]:.4f}, {r.eq33[1]:.4f})",
+                    f"{r.eq33_miss:.3f}",
+                ]
+                for r in inputs.optima
+            ),
+        )
+        lines += [""]
+        lines += _table(
+            ["noise", "statement", "measured", "verdict"],
+            ([r.setting, s, m, v] for r in inputs.optima for s, m, v in r.verdicts),
+        )
+        lines += [""]
+    lines += ["## Gradient quality", "", *_gradient_lines(inputs.gradient), ""]
+    lines += ["## Hyperparameters", ""]
+    lines += [
+        "From `zoo_configs/<algo>.yml` (key: env id), with estimator, n_trials, n_timesteps and resample set by the "
+        "figure's protocol. ⚠ marks cells where the entry, or a key of it, was missing and a documented default "
+        "(`sb3_rsm/experiments/configs.py`) was used.",
+        "",
+    ]
+    lines += _table(
+        ["task", "estimator", "algo", "source", "learning_rate", "exploration_std", "step_rule", "options", "notes"],
+        _config_rows(plan),
+    )
+    lines += ["", "## Failures and unavailable tasks", ""]
+    if plan.unavailable:
+        lines += _table(["task", "why"], ([k, v] for k, v in plan.unavailable.items()))
+        lines += [""]
+    if inputs.failures:
+        lines += ["Jobs that failed twice (rerun the command to retry them):", ""]
+        lines += _table(
+            ["job", "attempts", "last error"],
+            ([f["key"], str(f["attempts"]), f["error"].strip().splitlines()[-1][:200]] for f in inputs.failures),
+        )
+    elif not plan.unavailable:
+        lines += ["None."]
+    lines += ["", "## Cost", ""]
+    lines += _cost_lines(inputs)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _cost_lines(inputs: ReportInputs) -> list[str]:
+    lines = []
+    per_family: dict[str, list[float]] = {}
+    for s in inputs.stats.values():
+        per_family.setdefault(s.cell.task.family, []).extend(x for x in s.seconds if math.isfinite(x))
+    rows = [[f, str(len(v)), f"{statistics.median(v):.3g} s", f"{sum(v) / len(v):.3g} s"] for f, v in per_family.items() if v]
+    if rows:
+        lines += _table(["family", "runs measured", "median wall time per run", "mean (with first-run imports)"], rows)
+    cost = inputs.cost
+    if cost is not None:
+        lines += [
+            "",
+            f"Projected cost of the **{cost.profile}** profile ({cost.runs} runs + gradient jobs): "
+            f"{cost.total_cpu_seconds / 3600:.2f} CPU-hours, about {cost.wall_hours(inputs.workers):.2f} h on "
+            f"{inputs.workers} workers; still to run given the results on disk: {cost.remaining_cpu_seconds / 3600:.2f} "
+            f"CPU-hours ({cost.wall_hours(inputs.workers, remaining=True):.2f} h).",
+        ]
+        if cost.unmeasured:
+            lines += [f"Not counted (no measured run yet): {len(cost.unmeasured)} cells."]
+    return lines

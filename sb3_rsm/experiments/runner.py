@@ -1,0 +1,243 @@
+"""One hill-climbing run through the algorithm classes users call, and the plan of a sweep.
+
+A run builds the cell's :data:`sb3_rsm.ALGOS` class on the task with the resolved hyperparameters and the
+figure's protocol, learns for exactly ``n_trials x n_updates`` trials, and records per hill-climbing step
+the mean score of the step's trials (what the thesis plots) and theta; on the cannon also the exact
+expected score V(theta) (Gauss-Hermite, :func:`envs.cannon.expected_score`), a noise-free curve of the
+same quantity, since a trial's score is an unbiased sample of V at the policy it was drawn from.
+
+Runs with the same index use the same seed for every estimator (exploration and environment noise
+start from the same streams), so estimators are compared on paired runs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import time
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sb3_rsm.experiments.configs import ResolvedConfig, resolve
+from sb3_rsm.experiments.registry import Cell, Profile
+
+__all__ = ["CellPlan", "HillClimbingJob", "make_env", "plan_cell", "run_hill_climbing"]
+
+
+def make_env(env_id: str, env_kwargs: dict[str, Any]) -> Any:
+    """``gym.make`` after registering the thesis's tasks (workers import nothing else)."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401  (registers Cannon0-v0 ... Quadruped3-v0)
+
+    return gym.make(env_id, **env_kwargs)
+
+
+def env_steps_per_trial(env: Any) -> int:
+    """Environment steps in one trial (10 for Quadruped1/3's 0.3-s segments, else 1)."""
+    unwrapped = env.unwrapped
+    for name in ("decisions_per_trial", "n_decisions"):
+        value = getattr(unwrapped, name, None)
+        if value is not None:
+            return int(value)
+    return 1
+
+
+@dataclass(frozen=True)
+class HillClimbingJob:
+    """One hill-climbing run of one cell (picklable; everything as plain values).
+
+    :param cell_id: the cell's folder name under ``runs/``
+    :param env_id: the task
+    :param env_kwargs: JSON of the ``gym.make`` keywords
+    :param algo: the :data:`sb3_rsm.ALGOS` key
+    :param estimator: the estimator name
+    :param kwargs: JSON of the other constructor keywords (``learning_rate`` may be ``"lin_X"``)
+    :param n_trials: trials per hill-climbing step
+    :param n_updates: hill-climbing steps
+    :param resample: ``"trial"`` or ``"step"``
+    :param run: the run index (paired across estimators)
+    :param seed: the seed of the run
+    :param exact_value: also record the cannon's exact V(theta)
+    """
+
+    cell_id: str
+    env_id: str
+    env_kwargs: str
+    algo: str
+    estimator: str
+    kwargs: str
+    n_trials: int
+    n_updates: int
+    resample: str
+    run: int
+    seed: int
+    exact_value: bool = False
+
+    @property
+    def key(self) -> str:
+        return f"runs/{self.cell_id}/run_{self.run:05d}"
+
+    def execute(self) -> dict[str, Any]:
+        return run_hill_climbing(self)
+
+    def is_valid(self, result: dict[str, Any]) -> bool:
+        scores = result.get("scores")
+        if not isinstance(scores, list) or len(scores) != self.n_updates or result.get("seed") != self.seed:
+            return False
+        return not self.exact_value or len(result.get("values") or []) == self.n_updates + 1
+
+
+def learning_rate_from_config(value: Any) -> Any:
+    """A config's ``learning_rate``: a number, or ``"lin_X"`` (X decaying linearly to 0), as rl-zoo3 reads it."""
+    if isinstance(value, str):
+        prefix, _, number = value.partition("_")
+        if prefix in ("lin", "linear"):
+            from stable_baselines3.common.utils import LinearSchedule
+
+            return LinearSchedule(float(number), 0.0, 1.0)
+        return float(value)
+    return float(value)
+
+
+class _Recorder:
+    """SB3 callback recording theta before every update and the mean score of every batch of trials."""
+
+    def __new__(cls) -> Any:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class Recorder(BaseCallback):
+            def __init__(self) -> None:
+                super().__init__()
+                self.thetas: list[list[float]] = []
+                self.stds: list[list[float]] = []
+                self.scores: list[float] = []
+
+            def _on_rollout_start(self) -> None:
+                self.thetas.append(self.model.policy.mean.tolist())  # type: ignore[attr-defined]
+                self.stds.append(self.model.policy.exploration_std.tolist())  # type: ignore[attr-defined]
+
+            def _on_rollout_end(self) -> None:
+                self.scores.append(float(np.mean(self.model.trial_buffer.scores)))  # type: ignore[attr-defined]
+
+            def _on_step(self) -> bool:
+                return True
+
+        return Recorder()
+
+
+def run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
+    """Execute one run; returns ``scores`` (n_updates), ``thetas`` (n_updates + 1, d), ``values`` on the cannon."""
+    import torch as th
+
+    from sb3_rsm import ALGOS
+
+    start = time.perf_counter()
+    th.set_num_threads(1)  # the controllers are tiny; parallelism is across runs
+    warnings.filterwarnings("ignore")  # gymnasium/SB3 chatter would flood the progress bar
+    env = make_env(job.env_id, json.loads(job.env_kwargs))
+    kwargs = json.loads(job.kwargs)
+    kwargs["learning_rate"] = learning_rate_from_config(kwargs["learning_rate"])
+    model = ALGOS[job.algo](
+        "ConstantPolicy",
+        env,
+        estimator=job.estimator,
+        n_trials=job.n_trials,
+        resample=job.resample,
+        seed=job.seed,
+        **kwargs,
+    )
+    recorder = _Recorder()
+    model.learn(job.n_trials * job.n_updates * env_steps_per_trial(env), callback=recorder)
+    thetas = [*recorder.thetas, model.policy.mean.tolist()]
+    stds = [*recorder.stds, model.policy.exploration_std.tolist()]
+    result: dict[str, Any] = {"seed": job.seed, "scores": recorder.scores, "thetas": thetas}
+    if job.exact_value:
+        from envs.cannon import expected_score
+
+        unwrapped = env.unwrapped
+        result["values"] = [
+            float(expected_score(theta, unwrapped.total_cov(np.diag(np.square(std))), unwrapped.target_distance))
+            for theta, std in zip(thetas, stds, strict=True)
+        ]
+    env.close()
+    result["seconds"] = time.perf_counter() - start
+    return result
+
+
+# --- planning -------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CellPlan:
+    """A cell with its resolved hyperparameters and id.
+
+    :param cell: the cell
+    :param config: its hyperparameters and their source
+    :param cell_id: folder name (readable prefix and a hash of everything that changes results)
+    """
+
+    cell: Cell
+    config: ResolvedConfig
+    cell_id: str
+
+    def jobs(self, runs: int, seed: int = 0) -> list[HillClimbingJob]:
+        """The first ``runs`` runs (a smaller profile's runs are a prefix of a larger one's)."""
+        protocol = self.cell.protocol
+        return [
+            HillClimbingJob(
+                cell_id=self.cell_id,
+                env_id=self.cell.task.env_id,
+                env_kwargs=json.dumps(self.config.env_kwargs, sort_keys=True),
+                algo=self.config.algo,
+                estimator=self.cell.estimator,
+                kwargs=json.dumps(self.config.kwargs, sort_keys=True),
+                n_trials=protocol.n_trials,
+                n_updates=protocol.n_updates,
+                resample=protocol.resample,
+                run=run,
+                seed=seed + run,
+                exact_value=self.cell.task.is_cannon,
+            )
+            for run in range(runs)
+        ]
+
+    def manifest(self) -> dict[str, Any]:
+        task, protocol = self.cell.task, self.cell.protocol
+        return {
+            "cell_id": self.cell_id,
+            "env_id": task.env_id,
+            "label": task.label,
+            "estimator": self.cell.estimator,
+            "n_trials": protocol.n_trials,
+            "n_updates": protocol.n_updates,
+            "resample": protocol.resample,
+            "algo": self.config.algo,
+            "kwargs": self.config.kwargs,
+            "env_kwargs": self.config.env_kwargs,
+            "source": self.config.source,
+            "notes": list(self.config.notes),
+        }
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.]+", "-", text).strip("-").lower()
+
+
+def plan_cell(cell: Cell, profile: Profile, config_dir: Any = None) -> CellPlan:
+    """Resolve a cell's hyperparameters under ``profile`` (which may shorten the protocol)."""
+    cell = Cell(cell.task, profile.protocol(cell.protocol), cell.estimator)
+    config = resolve(cell, config_dir)
+    protocol = cell.protocol
+    fingerprint = json.dumps(
+        [cell.task.env_id, config.canonical(), cell.estimator, protocol.n_trials, protocol.n_updates, protocol.resample]
+    )
+    digest = hashlib.sha1(fingerprint.encode()).hexdigest()[:10]
+    name = f"{_slug(cell.task.label)}__{cell.estimator}__n{protocol.n_trials}x{protocol.n_updates}"
+    if protocol.resample != "trial":
+        name += f"-{protocol.resample}"
+    return CellPlan(cell, config, f"{name}__{digest}")

@@ -1,0 +1,175 @@
+"""The plan of a sweep: which cells and jobs the selected figures (and their claims) need.
+
+Besides the cells drawn in the selected figures, a sweep includes every cell a selected claim compares
+(figure 4.5's claim about the natural estimators needs figure 4.3's standard ones) and the baseline cell
+of every task, whose improvement over the run is the unit of the effect sizes. Tasks whose environment
+does not build (an env still being written) are listed as unavailable and skipped; rerunning the command
+once they build picks them up, and finished runs of the other tasks are kept.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sb3_rsm.experiments.claims import Claim, claims_for
+from sb3_rsm.experiments.gradient_quality import GradientJob, partly_learned_policy
+from sb3_rsm.experiments.registry import Cell, Experiment, Profile, Task
+from sb3_rsm.experiments.runner import CellPlan, HillClimbingJob, _slug, make_env, plan_cell
+from sb3_rsm.experiments.storage import Job
+
+__all__ = ["SweepPlan", "check_available", "plan_sweep", "task_key"]
+
+_ESTIMATOR_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty", "gamma")
+_FAMILY_ORDER = {"quadruped": 0, "dart": 1, "cannon": 2}  # slowest first: better packing of the workers
+
+
+def task_key(task: Task) -> str:
+    """Identifies an environment build (id and keywords)."""
+    return task.env_id + (json.dumps(task.kwargs, sort_keys=True) if task.env_kwargs else "")
+
+
+def check_available(tasks: list[Task]) -> dict[str, str]:
+    """``{task_key: reason}`` for every task whose environment cannot be built (import or construction error)."""
+    unavailable: dict[str, str] = {}
+    for task in tasks:
+        key = task_key(task)
+        if key in unavailable:
+            continue
+        try:
+            env = make_env(task.env_id, task.kwargs)
+            env.close()
+        except Exception as exc:  # any failure of an unfinished environment: report it, run the rest
+            unavailable[key] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
+    return unavailable
+
+
+@dataclass
+class SweepPlan:
+    """Everything a sweep runs and reports.
+
+    :param profile: the run counts
+    :param experiments: the selected figures
+    :param claims: their claims
+    :param cells: registry cell (thesis protocol) -> its plan (profile protocol, hyperparameters, id)
+    :param unavailable: task key -> why its environment does not build
+    :param gradient_jobs: the gradient-quality jobs
+    :param seed: seed of run 0 (run r uses seed + r)
+    """
+
+    profile: Profile
+    experiments: tuple[Experiment, ...]
+    claims: tuple[Claim, ...]
+    cells: dict[Cell, CellPlan]
+    unavailable: dict[str, str]
+    gradient_jobs: list[GradientJob] = field(default_factory=list)
+    seed: int = 0
+
+    def runs(self, cell: Cell) -> int:
+        return self.profile.runs[cell.task.family]
+
+    def is_available(self, task: Task) -> bool:
+        return task_key(task) not in self.unavailable
+
+    def run_jobs(self) -> list[HillClimbingJob]:
+        """Every hill-climbing run of the available cells: run 0 of every cell first, then run 1, ...
+
+        (so an interrupted sweep leaves every curve with about the same number of runs)."""
+        jobs = [
+            job
+            for cell, plan in self.cells.items()
+            if self.is_available(cell.task)
+            for job in plan.jobs(self.runs(cell), self.seed)
+        ]
+        return sorted(jobs, key=lambda j: (j.run, _FAMILY_ORDER.get(_family_of(j.env_id), 3), j.cell_id))
+
+    def all_jobs(self) -> list[Job]:
+        return [*self.gradient_jobs, *self.run_jobs()]
+
+
+def _family_of(env_id: str) -> str:
+    return "cannon" if env_id.startswith("Cannon") else "dart" if env_id.startswith("Dart") else "quadruped"
+
+
+def _cells_needed(experiments: tuple[Experiment, ...], claims: tuple[Claim, ...]) -> list[Cell]:
+    cells: dict[Cell, None] = {}
+    for experiment in experiments:
+        for panel in experiment.panels:
+            cells.update(dict.fromkeys(panel.cells))
+    for claim in claims:
+        cells.update(dict.fromkeys(claim.cells))
+    for cell in list(cells):  # the effect-size unit of every task
+        cells.setdefault(Cell(cell.task, cell.protocol, "baseline"), None)
+    return list(cells)
+
+
+def _gradient_jobs(cells: dict[Cell, CellPlan], profile: Profile, unavailable: dict[str, str], seed: int) -> list[GradientJob]:
+    by_task: dict[tuple[Task, Any], list[Cell]] = {}
+    for cell in cells:
+        by_task.setdefault((cell.task, cell.protocol), []).append(cell)
+    jobs = []
+    for (task, protocol), task_cells in by_task.items():
+        if task_key(task) in unavailable:
+            continue
+        baseline = cells[Cell(task, protocol, "baseline")].config
+        initial = np.asarray(baseline.kwargs["policy_kwargs"]["initial_mean"], dtype=float)
+        std = np.broadcast_to(np.asarray(baseline.kwargs["exploration_std"], dtype=float), initial.shape)
+        estimators: dict[str, dict[str, float]] = {"baseline": {}, "rsm": {}}
+        for cell in task_cells:
+            kwargs = cells[cell].config.kwargs
+            estimators[cell.estimator] = {k: float(kwargs[k]) for k in _ESTIMATOR_OPTIONS if k in kwargs}
+        total_cov = None
+        if task.is_cannon:
+            env = make_env(task.env_id, baseline.env_kwargs)
+            total_cov = env.unwrapped.total_cov(np.diag(std**2))
+            env.close()
+        policies = {"initial": initial, "partly learned": partly_learned_policy(task.family, initial, total_cov)}
+        for label, theta in policies.items():
+            payload = dict(
+                label=task.label,
+                env_id=task.env_id,
+                env_kwargs=json.dumps(baseline.env_kwargs, sort_keys=True),
+                policy_label=label,
+                theta=tuple(float(x) for x in theta),
+                exploration_std=tuple(float(x) for x in std),
+                estimators=json.dumps(estimators, sort_keys=True),
+                n_trials=protocol.n_trials,
+                resample=protocol.resample,
+                n_batches=profile.gradient_batches[task.family],
+                seed=seed,
+                exact=task.is_cannon,
+            )
+            digest = hashlib.sha1(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:10]
+            jobs.append(GradientJob(job_id=f"{_slug(task.label)}__{_slug(label)}__{digest}", **payload))
+    return jobs
+
+
+def plan_sweep(
+    experiments: tuple[Experiment, ...],
+    profile: Profile,
+    *,
+    seed: int = 0,
+    config_dir: Any = None,
+    gradient: bool = True,
+    unavailable: dict[str, str] | None = None,
+) -> SweepPlan:
+    """The cells, runs and gradient jobs of the selected figures under ``profile``.
+
+    :param experiments: the figures
+    :param profile: run counts (``tiny`` also shortens the protocol)
+    :param seed: seed of run 0
+    :param config_dir: the zoo configs' folder (default ``zoo_configs/``)
+    :param gradient: plan the gradient-quality jobs too
+    :param unavailable: precomputed availability (default: try to build every task's environment)
+    """
+    claims = claims_for({e.figure for e in experiments})
+    cells = _cells_needed(experiments, claims)
+    if unavailable is None:
+        unavailable = check_available([c.task for c in cells])
+    plans = {cell: plan_cell(cell, profile, config_dir) for cell in cells}
+    jobs = _gradient_jobs(plans, profile, unavailable, seed) if gradient else []
+    return SweepPlan(profile, experiments, claims, plans, unavailable, jobs, seed)
