@@ -4,7 +4,7 @@ Every tolerance is 4.5 Monte-Carlo standard errors, computed from the samples th
 also states (and, where it is cheap, asserts) that the means/covariances of plausible wrong formulas
 sit many SE away, so that the test could not pass on them: ``rejected`` demands |z| > 9 (twice the
 tolerance). Draws are cached per (model, n, runs, seed) so the covariance tests reuse the batches of
-the unbiasedness tests; the whole module runs in ~20 s on one core.
+the unbiasedness tests; the whole module runs in ~25 s on one core.
 """
 
 from __future__ import annotations
