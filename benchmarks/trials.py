@@ -2,19 +2,20 @@
 
 For each dart variant this measures, in one process:
 
-* ``mj_step``: a Python loop of ``mujoco.mj_step`` over the same model for the batch's total step count
-  (12 trials x the steps the batch simulated), the reference cost of the physics alone;
+* ``mj_step``: a Python loop of ``mujoco.mj_step`` replaying the batch's trajectories (12 trials x the steps the
+  batch simulated; state set per trial, ``ctrl`` per step), the reference cost of the physics; ``rollout``, the same
+  steps in one ``mujoco.rollout`` call (C, no Python per step);
 * ``batched``: one ``step`` of :class:`~envs._mujoco.BatchedRolloutVecEnv` over 12 sub-environments on 1 thread
   (plan + one ``mujoco.rollout`` call + read-out, sensors and auto-reset included), and its ratio to ``mj_step``
   (target <= 1.3);
 * ``dummy``: the same 12 trials through SB3's ``DummyVecEnv`` (each environment rolls out alone), for reference;
 * the 2-thread speed-up of the batched step (target >= 1.8) and of its physics part alone (``rollout``).
 
-Times are medians over repetitions (the machine may be shared). Usage: ``python benchmarks/trials.py [--reps N]``.
+Times are the best of several repetitions (robust when the machine is shared).
+Usage: ``python benchmarks/trials.py [--reps N]``.
 """
 
 import argparse
-import statistics
 import time
 
 import mujoco
@@ -28,13 +29,13 @@ from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 N_TRIALS = 12
 
 
-def median_time(fn, reps: int) -> float:
+def best_time(fn, reps: int) -> float:
     times = []
     for _ in range(reps):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    return min(times)
 
 
 def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
@@ -75,13 +76,13 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
     initial = np.stack([p[0] for p in plans])
     results = {
         "steps": total_steps,
-        "mj_step": median_time(bare_step, reps),
-        "mj_step+ctrl": median_time(raw_mj_step, reps),
-        "batched": median_time(lambda: vec[1].step(actions), reps),
-        "batched_2t": median_time(lambda: vec[2].step(actions), reps),
-        "dummy": median_time(lambda: dummy.step(actions), reps),
-        "rollout": median_time(lambda: vec[1]._runner.run(initial, controls), reps),
-        "rollout_2t": median_time(lambda: vec[2]._runner.run(initial, controls), reps),
+        "mj_step": best_time(raw_mj_step, reps),
+        "mj_step_bare": best_time(bare_step, reps),
+        "rollout": best_time(lambda: vec[1]._runner.run(initial, controls), reps),
+        "rollout_2t": best_time(lambda: vec[2]._runner.run(initial, controls), reps),
+        "batched": best_time(lambda: vec[1].step(actions), reps),
+        "batched_2t": best_time(lambda: vec[2].step(actions), reps),
+        "dummy": best_time(lambda: dummy.step(actions), reps),
     }
     for v in (*vec.values(), dummy):
         v.close()
@@ -92,21 +93,26 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=40, help="repetitions per measurement")
     args = parser.parse_args()
-    header = (
-        f"{'task':<10}{'steps':>7}{'mj_step ms':>12}{'batched ms':>12}{'ratio':>7}"
-        f"{'dummy ms':>10}{'2-thread ms':>13}{'speed-up':>10}{'rollout 1t/2t ms':>19}{'physics speed-up':>18}"
+    print(f"{N_TRIALS} trials per batch, best of {args.reps} repetitions, times in ms")
+    print(
+        f"{'task':<10}{'steps':>7}{'mj_step':>9}{'rollout':>9}{'batched':>9}{'ratio':>7}{'ratio/C':>9}{'dummy':>8}"
+        f"{'batched 2t':>12}{'speed-up':>10}{'rollout 2t':>12}{'speed-up':>10}"
     )
-    print(f"{N_TRIALS} trials per batch, medians of {args.reps} repetitions (ratio target <= 1.3, speed-up >= 1.8)")
-    print(header)
     for env_id in ("Dart0-v0", "Dart1-v0", "Dart2-v0"):
         r = benchmark_variant(env_id, args.reps)
         ms = {k: 1e3 * v for k, v in r.items() if k != "steps"}
         print(
-            f"{env_id:<10}{r['steps']:>7}{ms['mj_step']:>12.2f}{ms['batched']:>12.2f}{r['batched'] / r['mj_step']:>7.2f}"
-            f"{ms['dummy']:>10.2f}{ms['batched_2t']:>13.2f}{r['batched'] / r['batched_2t']:>10.2f}"
-            f"{ms['rollout']:>10.2f}/{ms['rollout_2t']:<8.2f}{r['rollout'] / r['rollout_2t']:>18.2f}"
+            f"{env_id:<10}{r['steps']:>7}{ms['mj_step']:>9.2f}{ms['rollout']:>9.2f}{ms['batched']:>9.2f}"
+            f"{r['batched'] / r['mj_step']:>7.2f}{r['batched'] / r['rollout']:>9.2f}{ms['dummy']:>8.2f}"
+            f"{ms['batched_2t']:>12.2f}{r['batched'] / r['batched_2t']:>10.2f}"
+            f"{ms['rollout_2t']:>12.2f}{r['rollout'] / r['rollout_2t']:>10.2f}"
         )
-    print("mj_step: a Python loop of mujoco.mj_step for the same total step count and model")
+    print(
+        "mj_step: Python loop of mujoco.mj_step replaying the batch's trajectories (state set per trial, ctrl per step);\n"
+        "rollout: the same steps in one mujoco.rollout call (C); batched: one BatchedRolloutVecEnv.step (1 thread);\n"
+        "ratio = batched / mj_step (target <= 1.3), ratio/C = batched / rollout; dummy: DummyVecEnv.step;\n"
+        "speed-ups: 1 vs 2 rollout threads, for the whole step and for the rollout alone (target >= 1.8)."
+    )
 
 
 if __name__ == "__main__":

@@ -11,7 +11,9 @@ Use it wherever SB3 takes a ``VecEnv``, e.g.
 ``make_vec_env("Dart1-v0", n_envs=12, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": 2})``.
 """
 
+import copy
 from collections.abc import Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -22,6 +24,21 @@ from envs._mujoco.rollout import BatchRollout
 from envs._mujoco.segment_env import SegmentMujocoEnv
 
 __all__ = ["BatchedRolloutVecEnv"]
+
+_IMMUTABLE = (bool, int, float, str, bytes, type(None), np.generic)
+
+
+def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
+    """``copy.deepcopy`` of an info dict, with fast paths for arrays and immutable scalars."""
+    out = {}
+    for key, value in info.items():
+        if isinstance(value, np.ndarray):
+            out[key] = value.copy()
+        elif isinstance(value, _IMMUTABLE):
+            out[key] = value
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
 
 
 class BatchedRolloutVecEnv(DummyVecEnv):
@@ -42,7 +59,12 @@ class BatchedRolloutVecEnv(DummyVecEnv):
 
     def step_wait(self) -> VecEnvStepReturn:
         """Plan all segments, roll them out together, then step each environment on its own result."""
-        plans = [task.prepare_segment(action) for task, action in zip(self.tasks, self.actions, strict=True)]
+        task_class = type(self.tasks[0])
+        same_class = all(type(task) is task_class for task in self.tasks)
+        if same_class:
+            plans = task_class.prepare_segments(self.tasks, list(self.actions))
+        else:
+            plans = [task.prepare_segment(action) for task, action in zip(self.tasks, self.actions, strict=True)]
         warmstarts = [task.segment_warmstart() for task in self.tasks]
         if all(w is None for w in warmstarts):
             warm = None
@@ -52,10 +74,24 @@ class BatchedRolloutVecEnv(DummyVecEnv):
         states, sensordata = self._runner.run(
             np.stack([p[0] for p in plans]), [p[1] for p in plans], warmstarts=warm, models=[t.model for t in self.tasks]
         )
+        if same_class:
+            task_class.precompute_segments(self.tasks, states, sensordata)
         for task, plan, s, sd in zip(self.tasks, plans, states, sensordata, strict=True):
             n = len(plan[1])
             task.provide_rollout(s[:n], sd[:n])
-        return super().step_wait()
+        # DummyVecEnv.step_wait, with a cheaper copy of the infos (the same values as its deepcopy)
+        for env_idx in range(self.num_envs):
+            obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(
+                self.actions[env_idx]
+            )
+            self.buf_dones[env_idx] = terminated or truncated
+            self.buf_infos[env_idx]["TimeLimit.truncated"] = truncated and not terminated
+            if self.buf_dones[env_idx]:
+                self.buf_infos[env_idx]["terminal_observation"] = obs
+                obs, self.reset_infos[env_idx] = self.envs[env_idx].reset()
+            self._save_obs(env_idx, obs)
+        infos = [_copy_info(info) for info in self.buf_infos]
+        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
     def close(self) -> None:
         """Close the environments and the rollout pool."""

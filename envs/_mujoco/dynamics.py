@@ -106,8 +106,11 @@ def exact_dynamics_terms(
 class RegressionDynamics:
     """The linear-quadratic regression model of eq. 5.7.
 
-    Inputs are standardised with the sample mean and spread before the features are formed (for conditioning;
-    the model is still linear in linear and quadratic terms of the raw inputs).
+    Inputs are standardised with the sample mean and spread, ``zq = (q - q_mean) / q_scale`` and
+    ``zv = v / v_scale``, before the features are formed (for conditioning; the model is still linear in linear
+    and quadratic terms of the raw inputs). The features of ``(q, v)`` are ordered
+    ``[1, zq, zq_i zq_j (i <= j), zv, zq_i zv_j, zv_i zv_j (i <= j)]``, so those of ``q`` alone are their first
+    ``F_q = 1 + n + n (n + 1) / 2`` entries.
 
     :param theta_minv: ``(F_q, n * n)`` coefficients of the entries of ``M^-1`` (row-major).
     :param theta_g: ``(F_q, n)`` coefficients of ``M^-1 g``.
@@ -124,15 +127,17 @@ class RegressionDynamics:
         q_scale: np.ndarray,
         v_scale: np.ndarray,
     ) -> None:
-        self.n_joints = len(q_mean)
+        self.n_joints = n = len(q_mean)
         self.theta_minv = np.asarray(theta_minv)
         self.theta_g = np.asarray(theta_g)
         self.theta_c = np.asarray(theta_c)
         self.q_mean, self.q_scale, self.v_scale = np.asarray(q_mean), np.asarray(q_scale), np.asarray(v_scale)
-        n = self.n_joints
-        # rows ordered (feature f, torque j) to match the torque features of acceleration()
+        self.n_q_features = 1 + n + n * (n + 1) // 2
+        # acceleration() uses one product with [torque features (f, j) | (q, v) features]
         theta_tau = self.theta_minv.reshape(-1, n, n).transpose(0, 2, 1).reshape(-1, n)
-        self._stacked_theta = np.vstack([theta_tau, self.theta_g, self.theta_c])
+        theta_gc = self.theta_c.copy()
+        theta_gc[: self.n_q_features] += self.theta_g
+        self._stacked_theta_t = np.ascontiguousarray(np.vstack([theta_tau, theta_gc]).T)
 
     @classmethod
     def fit(
@@ -159,8 +164,8 @@ class RegressionDynamics:
         q_mean = q_samples.mean(axis=0)
         q_scale = np.maximum(q_samples.std(axis=0), 1e-6)
         v_scale = np.maximum(np.sqrt((v_samples**2).mean(axis=0)), 1e-6)
-        fq = quadratic_features((q_samples - q_mean) / q_scale)
-        fqv = quadratic_features(np.concatenate([(q_samples - q_mean) / q_scale, v_samples / v_scale], axis=1))
+        fqv = _state_features(q_samples, v_samples, None, q_mean, q_scale, v_scale).T
+        fq = fqv[:, : 1 + n + n * (n + 1) // 2]
         theta_minv = _least_squares(fq, minv.reshape(len(q_samples), n * n), ridge)
         theta_g = _least_squares(fq, minv_g, ridge)
         theta_c = _least_squares(fqv, minv_c, ridge)
@@ -169,21 +174,60 @@ class RegressionDynamics:
     def terms(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Predicted ``M^-1 (..., n, n)``, ``M^-1 g (..., n)`` and ``M^-1 c (..., n)``."""
         n = self.n_joints
-        fq, fqv = self._features(q, v)
+        fqv = np.moveaxis(_state_features(q, v, None, self.q_mean, self.q_scale, self.v_scale), 0, -1)
+        fq = fqv[..., : self.n_q_features]
         minv = (fq @ self.theta_minv).reshape(*q.shape[:-1], n, n)
         return minv, fq @ self.theta_g, fqv @ self.theta_c
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Eq. 5.6 without the noise term, with the regressed terms."""
-        # One product: sum_j M^-1_ij tau_j = sum_(f, j) (fq_f tau_j) theta_minv[f, i n + j].
-        fq, fqv = self._features(q, v)
-        torque_features = (fq[..., :, None] * tau[..., None, :]).reshape(*fq.shape[:-1], -1)
-        return np.concatenate([torque_features, fq, fqv], axis=-1) @ self._stacked_theta
+        """Eq. 5.6 without the noise term, with the regressed terms.
 
-    def _features(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        zq = (q - self.q_mean) / self.q_scale
-        zqv = np.concatenate([zq, v / self.v_scale], axis=-1)
-        return quadratic_features(zq), quadratic_features(zqv)
+        One product: ``sum_j M^-1_ij tau_j = sum_(f, j) (fq_f tau_j) theta_minv[f, i n + j]``. For inputs
+        ``(B, T, n)`` every trajectory gets the same ``(n, F) @ (F, T)`` product it would get alone, so batched and
+        one-by-one predictions are bit-identical.
+        """
+        features = _state_features(q, v, tau, self.q_mean, self.q_scale, self.v_scale)  # (F, ..., T)
+        theta_t = self._stacked_theta_t
+        if features.ndim <= 2:
+            return (theta_t @ features).T
+        flat = features.reshape(len(features), -1, features.shape[-1])
+        out = np.empty((flat.shape[1], flat.shape[2], self.n_joints))
+        for b in range(flat.shape[1]):
+            out[b] = (theta_t @ flat[:, b]).T
+        return out.reshape(*q.shape[:-1], self.n_joints)
+
+
+def _state_features(
+    q: np.ndarray,
+    v: np.ndarray,
+    tau: np.ndarray | None,
+    q_mean: np.ndarray,
+    q_scale: np.ndarray,
+    v_scale: np.ndarray,
+) -> np.ndarray:
+    """``[fq (x) tau | fqv]`` (or ``fqv`` alone without ``tau``) in the layout of :class:`RegressionDynamics`.
+
+    Feature-major, ``(F, ...)`` for inputs ``(..., n)``: every feature is one contiguous plane, so all the work is
+    a few elementwise operations.
+    """
+    n = q.shape[-1]
+    lead = q.shape[:-1]
+    iu, ju = _triu(n)
+    n_q = 1 + n + len(iu)
+    n_tau = n_q * n if tau is not None else 0
+    out = np.empty((n_tau + n_q + n + n * n + len(iu), *lead))
+    f = out[n_tau:]
+    f[0] = 1.0
+    zq, zv = f[1 : 1 + n], f[n_q : n_q + n]
+    np.subtract(np.moveaxis(q, -1, 0), q_mean.reshape(n, *([1] * len(lead))), out=zq)
+    zq /= q_scale.reshape(n, *([1] * len(lead)))
+    np.divide(np.moveaxis(v, -1, 0), v_scale.reshape(n, *([1] * len(lead))), out=zv)
+    np.multiply(zq[iu], zq[ju], out=f[1 + n : n_q])
+    np.multiply(zq[:, None], zv[None, :], out=f[n_q + n : n_q + n + n * n].reshape(n, n, *lead))
+    np.multiply(zv[iu], zv[ju], out=f[n_q + n + n * n :])
+    if tau is not None:
+        np.multiply(f[:n_q, None], np.moveaxis(tau, -1, 0)[None], out=out[:n_tau].reshape(n_q, n, *lead))
+    return out
 
 
 class ExactDynamics:

@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.signal import lfilter
 
-__all__ = ["OUParams", "sample_ou"]
+__all__ = ["OUParams", "ou_from_normals", "sample_ou"]
 
 
 class OUParams(NamedTuple):
@@ -49,13 +49,21 @@ def sample_ou(rng: np.random.Generator, params: OUParams, n_steps: int, dim: int
     :param dt: grid spacing (s).
     :return: array of shape ``(n_steps, dim)``.
     """
+    return ou_from_normals(rng.standard_normal((n_steps, dim)), params, dt)
+
+
+def ou_from_normals(w: np.ndarray, params: OUParams, dt: float) -> np.ndarray:
+    """Turn standard normals ``(..., n_steps, dim)`` into stationary OU paths along the time axis ``-2``.
+
+    The recursion runs independently on every path, so a batch of paths equals the paths computed one by one.
+    ``w`` is overwritten.
+    """
     if params.rate <= 0.0:
         raise ValueError(f"the mean-reversion rate must be positive, got {params.rate}")
-    w = rng.standard_normal((n_steps, dim))
     phi = np.exp(-params.rate * dt)
-    std = np.broadcast_to(np.asarray(params.stationary_std, dtype=np.float64), (dim,))
     # Stationary start, then x_t = phi x_{t-1} + sqrt(1 - phi^2) w_t in units of the stationary std; the
     # recursion is a first-order IIR filter, run in C by lfilter.
-    w[1:] *= np.sqrt(1.0 - phi * phi)
-    unit = lfilter([1.0], [1.0, -phi], w, axis=0)
+    w[..., 1:, :] *= np.sqrt(1.0 - phi * phi)
+    unit = lfilter([1.0], [1.0, -phi], w, axis=-2)
+    std = np.asarray(params.stationary_std, dtype=np.float64)
     return np.asarray(params.mean, dtype=np.float64) + unit * std

@@ -11,6 +11,9 @@ Python before (plan) and after (read out). A subclass implements
 * :meth:`SegmentMujocoEnv.finish_segment` ``(states, sensordata) -> (obs, reward, terminated, truncated, info)``:
   reads the rollout's ``(T, nstate)`` states after each step (and sensor values) and returns the usual tuple.
 * optionally :meth:`SegmentMujocoEnv.segment_warmstart` (``qacc_warmstart`` for the segment; default zeros).
+* optionally the class methods :meth:`SegmentMujocoEnv.plan_segments` and
+  :meth:`SegmentMujocoEnv.precompute_segments`, vectorised versions over many environments for the batched
+  VecEnv (defaults: one by one / nothing); they must give bit-identical results to the one-by-one path.
 
 ``step`` is then plan -> one rollout -> finish. :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv` runs
 the same plan and finish for every sub-environment around ONE batched rollout; it hands each environment its
@@ -21,6 +24,7 @@ result is always what the unbatched environment would produce.
 """
 
 import os
+from collections.abc import Sequence
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -100,6 +104,27 @@ class SegmentMujocoEnv(gym.Env):
         """``qacc_warmstart`` the segment starts with (``None``: zeros)."""
         return None
 
+    # Optional vectorised versions for the batched VecEnv. A subclass may override them to do the numerical work
+    # of many environments in fewer numpy calls, provided every environment gets bit-identical results to its own
+    # plan_segment / finish_segment (the equality with DummyVecEnv rests on it).
+    @classmethod
+    def plan_segments(
+        cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[np.ndarray]
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """``plan_segment`` of each environment (validated actions); default: one by one."""
+        return [env.plan_segment(action) for env, action in zip(envs, actions, strict=True)]
+
+    @classmethod
+    def precompute_segments(cls, envs: Sequence["SegmentMujocoEnv"], states: np.ndarray, sensordata: np.ndarray) -> None:
+        """Called after a batched rollout, before each environment's ``finish_segment``; default: nothing.
+
+        Must not change anything but caches that ``finish_segment`` reads (a re-planned segment discards them).
+
+        :param envs: the environments, in batch order.
+        :param states: ``(B, T, nstate)`` rollout states (rows after an environment's own control length are padding).
+        :param sensordata: ``(B, T, nsensordata)``.
+        """
+
     # ------------------------------------------------------------------------------------------------- stepping
     def validate_action(self, action: Any) -> np.ndarray:
         """The action as a float64 array of the action space's shape; ``ValueError`` if it has non-finite entries."""
@@ -113,11 +138,19 @@ class SegmentMujocoEnv(gym.Env):
 
     def prepare_segment(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
         """Plan the segment for a batched rollout; the next :meth:`step` with this action will use its result."""
-        action = self.validate_action(action)
-        rng_state = self.np_random.bit_generator.state
-        initial_state, control = self.plan_segment(action)
-        self._pending = (action, rng_state, None, None)
-        return initial_state, control
+        return self.prepare_segments([self], [action])[0]
+
+    @classmethod
+    def prepare_segments(
+        cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[Any]
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`prepare_segment` for several environments of this class, through :meth:`plan_segments`."""
+        actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
+        rng_states = [env.np_random.bit_generator.state for env in envs]
+        plans = cls.plan_segments(envs, actions)
+        for env, action, rng_state in zip(envs, actions, rng_states, strict=True):
+            env._pending = (action, rng_state, None, None)
+        return plans
 
     def provide_rollout(self, states: np.ndarray, sensordata: np.ndarray) -> None:
         """Hand over the batched rollout's result for the prepared segment."""
@@ -135,6 +168,7 @@ class SegmentMujocoEnv(gym.Env):
         else:
             if pending is not None:  # a wrapper changed the action: plan again from the same noise
                 self.np_random.bit_generator.state = pending[1]
+            self.discard_precomputed()
             initial_state, control = self.plan_segment(action)
             warmstart = self.segment_warmstart()
             states, sensordata = self._runner.run(
@@ -143,10 +177,14 @@ class SegmentMujocoEnv(gym.Env):
             states, sensordata = states[0], sensordata[0]
         return self.finish_segment(states, sensordata)
 
+    def discard_precomputed(self) -> None:
+        """Drop caches of :meth:`precompute_segments` (override together with it)."""
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Seed the generator (when ``seed`` is given) and drop any prepared segment; subclasses add the rest."""
         super().reset(seed=seed, options=options)
         self._pending = None
+        self.discard_precomputed()
         return np.zeros(0), {}
 
     # ------------------------------------------------------------------------------------------------ rendering

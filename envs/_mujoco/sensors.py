@@ -57,6 +57,29 @@ class SavitzkyGolayDifferentiator:
         v[..., n_samples - h :, :] = self._weights[h + 1 :] @ q[..., n_samples - w :, :]
         return v
 
+    def batch(self, q: np.ndarray, last: np.ndarray) -> np.ndarray:
+        """Velocities of ``B`` trajectories on a common grid ``(B, T, n)``, trajectory ``b`` ending at ``last[b]``.
+
+        Samples after ``last[b]`` are ignored (their velocities are undefined). The arithmetic of each trajectory
+        does not depend on the others, so results equal those of batches of one.
+        """
+        w, h = self.window, self.window // 2
+        n_batch, n_samples = q.shape[:2]
+        last = np.asarray(last, dtype=int)
+        if last.min(initial=n_samples) < w - 1 or last.max(initial=0) >= n_samples:
+            raise ValueError(f"every trajectory needs {w} to {n_samples} samples")
+        v = np.empty_like(q, dtype=np.float64)
+        centre = self._weights[h]
+        interior = v[:, h : n_samples - h]
+        np.multiply(q[:, : n_samples - w + 1], centre[0], out=interior)
+        for j in range(1, w):  # the interior kernel as shifted sums: elementwise, so exact per trajectory
+            interior += centre[j] * q[:, j : n_samples - w + 1 + j]
+        for b in range(n_batch):
+            v[b, :h] = self._weights[:h] @ q[b, :w]
+            end = last[b] + 1
+            v[b, end - h : end] = self._weights[h + 1 :] @ q[b, end - w : end]
+        return v
+
 
 def velocity_prediction_error(q: np.ndarray, v: np.ndarray, tau: np.ndarray, dynamics: JointDynamics, dt: float) -> np.ndarray:
     """Eq. 5.8's difference between sensed and predicted velocity at each sample.
@@ -142,3 +165,24 @@ class VelocityErrorEncoder:
         """
         err = self.errors(q_sensed, tau_cmd)
         return self.rbfs.project(err, times, basis), err
+
+    def encode_batch(
+        self, q_sensed: np.ndarray, tau_cmd: np.ndarray, last: np.ndarray, basis: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Features ``(B, n * k)`` and error curves ``(B, T, n)`` of trajectories on a common time grid.
+
+        Trajectory ``b`` uses its samples ``0 .. last[b]`` (its error curve is zero after them); a batch gives
+        bit-identical results to batches of one, so vectorised and one-by-one environments agree exactly.
+
+        :param q_sensed: sensed positions ``(B, T, n)``.
+        :param tau_cmd: commanded torques ``(B, T, n)``.
+        :param last: index of each trajectory's last sample ``(B,)``.
+        :param basis: ``rbfs.basis(times)`` of the common grid ``(T, k)``.
+        """
+        v = self.differentiator.batch(q_sensed, last)
+        err = velocity_prediction_error(q_sensed, v, tau_cmd, self.dynamics, self.differentiator.dt)
+        err[np.arange(err.shape[1])[None, :] > np.asarray(last)[:, None]] = 0.0
+        features = np.empty((len(err), self.dim))
+        for b in range(len(err)):
+            features[b] = (err[b].T @ basis).reshape(-1)
+        return features, err

@@ -128,6 +128,7 @@ sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``va
 """
 
 import functools
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -137,9 +138,9 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics
-from envs._mujoco.ou_noise import OUParams, sample_ou
+from envs._mujoco.ou_noise import OUParams, ou_from_normals, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation
-from envs._mujoco.rollout import BatchRollout, trajectory_diverged
+from envs._mujoco.rollout import BatchRollout
 from envs._mujoco.segment_env import SegmentMujocoEnv
 from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
 from envs.dart.flight import Flight, fly_to_board
@@ -238,6 +239,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self.dt = float(model.opt.timestep)
         self.gravity = float(-model.opt.gravity[2])
         self._tip = model.site("tip").id
+        self._jac = np.empty((3, model.nv))
         self._shoulder = model.body("upper_arm").pos.copy()
         self.board_x = float(self._shoulder[0] + BOARD_DISTANCE)
 
@@ -272,7 +274,9 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self.data.qpos[:] = COCKED_POSTURE
         self._initial_state = self.layout.state_of(model, self.data)
         self._plan: dict[str, Any] | None = None
-        self._rbf_basis: dict[int, np.ndarray] = {}
+        self._rbf_basis = None if self.encoder is None else self.encoder.rbfs.basis(self.sample_times)
+        # environments with equal configurations are vectorised together
+        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale)
         self.last_trial: dict[str, Any] | None = None
 
     # -------------------------------------------------------------------------------------------- gym interface
@@ -287,44 +291,126 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
 
     def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Desired path, actuator noise, release time and sensor noise of one trial; the control sequence."""
-        rng = self.np_random
-        release_time, zeta, xi, sensor_noise = NOMINAL_RELEASE_TIME, None, None, None
-        if self.noisy:
+        return type(self).plan_segments([self], [action])[0]
+
+    @classmethod
+    def plan_segments(cls, envs: Sequence["DartEnv"], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+        """:meth:`plan_segment` of several environments at once (bit-identical to one by one).
+
+        Every environment draws from its own generator, in the order: multiplicative-noise normals, additive-noise
+        normals, sensor noise, release-time offset. The arithmetic is elementwise over the batch.
+        """
+        groups = cls._groups(envs)
+        if len(groups) > 1:
+            plans: list = [None] * len(envs)
+            for members in groups:
+                group_plans = cls.plan_segments([envs[i] for i in members], [actions[i] for i in members])
+                for i, plan in zip(members, group_plans, strict=True):
+                    plans[i] = plan
+            return plans
+        env0 = envs[0]
+        n_batch, n_steps, dt = len(envs), env0.n_max, env0.dt
+        release = np.full(n_batch, NOMINAL_RELEASE_TIME)
+        zeta = xi = sensor_noise = None
+        if env0.noisy:
+            w = np.empty((n_batch, n_steps, 6))  # normals of zeta (first 3 columns) and xi
+            sensor_noise = np.empty((n_batch, n_steps + 1, 3))
+            for b, env in enumerate(envs):
+                rng = env.np_random
+                w[b, :, :3] = rng.standard_normal((n_steps, 3))
+                w[b, :, 3:] = rng.standard_normal((n_steps, 3))
+                sensor_noise[b] = rng.standard_normal((n_steps + 1, 3))
+                if env.variant == 2:
+                    offset = min(max(rng.standard_normal(), -_RELEASE_CLIP), _RELEASE_CLIP)
+                    release[b] += RELEASE_TIME_STD * offset
+            mult, add = env0.multiplicative_noise, env0.additive_noise
+            if mult.rate == add.rate:  # one filter pass for both; each path is filtered on its own anyway
+                unit = ou_from_normals(w, OUParams(mult.rate, 1.0), dt)
+                zeta, xi = mult.mean + mult.stationary_std * unit[..., :3], add.mean + add.stationary_std * unit[..., 3:]
+            else:
+                zeta = ou_from_normals(w[..., :3].copy(), mult, dt)
+                xi = ou_from_normals(w[..., 3:].copy(), add, dt)
             # a gain factor 1 + zeta below zero (a 5-sigma event) would make the controller push the wrong way
-            zeta = np.maximum(sample_ou(rng, self.multiplicative_noise, self.n_max, 3, self.dt), -1.0)
-            xi = sample_ou(rng, self.additive_noise, self.n_max, 3, self.dt)
-            sensor_noise = self.sensor_noise_std * rng.standard_normal((self.n_max + 1, 3))
-        if self.variant == 2:
-            offset = float(np.clip(rng.standard_normal(), -_RELEASE_CLIP, _RELEASE_CLIP))
-            release_time += RELEASE_TIME_STD * offset
-        n_steps = int(np.ceil(release_time / self.dt - 1e-9))
+            np.maximum(zeta, -1.0, out=zeta)
+            sensor_noise *= env0.sensor_noise_std
         # Knots more than pi outside a joint's range saturate its torque anyway; clipping them keeps the
         # controls of absurd actions finite (MuJoCo rejects huge controls).
-        q_des = self.path.desired(np.clip(action, self._knot_low, self._knot_high))
-        control = self.pd.controls(
-            q_des[:n_steps], None if zeta is None else zeta[:n_steps], None if xi is None else xi[:n_steps]
-        )
-        self._plan = {
-            "action": action,
-            "release_time": release_time,
-            "n_steps": n_steps,
-            "q_des": q_des,
-            "zeta": zeta,
-            "xi": xi,
-            "sensor_noise": sensor_noise,
-        }
-        return self._initial_state, control
+        knots = np.clip(np.stack(actions), env0._knot_low, env0._knot_high).reshape(n_batch, 3, N_KNOTS)
+        basis = env0.path.basis  # q_des = phi_0 q_0 + Phi_t a, written out elementwise
+        q_des = np.empty((n_batch, n_steps + 1, 3))
+        q_des[:] = basis[None, :, 0, None] * COCKED_POSTURE
+        for k in range(N_KNOTS):
+            q_des += basis[None, :, 1 + k, None] * knots[:, None, :, k]
+        controls = env0.pd.controls(q_des[:, :n_steps], zeta, xi)
+        # every trial runs to the latest possible release: equal lengths make batched and single runs identical
+        for b, env in enumerate(envs):
+            env._plan = {
+                "release_time": float(release[b]),
+                "n_steps": int(np.ceil(release[b] / dt - 1e-9)),
+                "q_des": q_des[b],
+                "sensor_noise": None if sensor_noise is None else sensor_noise[b],
+            }
+        return [(env._initial_state, controls[b]) for b, env in enumerate(envs)]
+
+    @classmethod
+    def precompute_segments(cls, envs: Sequence["DartEnv"], states: np.ndarray, sensordata: np.ndarray) -> None:
+        """Joint trajectories, raw sensor streams and sensor encodings of a batch (bit-identical to one by one)."""
+        groups = cls._groups(envs)
+        if len(groups) > 1:
+            for members in groups:
+                cls.precompute_segments([envs[i] for i in members], states[members], sensordata[members])
+            return
+        env0 = envs[0]
+        n_steps, layout = env0.n_max, env0.layout
+        # joint states at the samples 0 .. n_max (the initial state first); qpos and qvel are adjacent
+        joint_states = np.empty((len(envs), n_steps + 1, 6))
+        joint_states[:, 0, :3], joint_states[:, 0, 3:] = COCKED_POSTURE, 0.0
+        joint_states[:, 1:] = states[:, :n_steps, layout.qpos.start : layout.qvel.stop]
+        # divergence up to each trial's release, vectorised: the first bad step must come after it
+        window = states[:, :n_steps]
+        times = env0.dt * np.arange(1, n_steps + 1)
+        bad = ~np.isfinite(window).all(axis=2)
+        with np.errstate(invalid="ignore"):
+            bad |= np.abs(window[:, :, layout.time] - times) > 1e-6 * env0.dt + 1e-9
+            bad |= (np.abs(window[:, :, layout.qvel]) > _QVEL_LIMIT).any(axis=2)
+        first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), n_steps)
+        for b, env in enumerate(envs):
+            env._plan["joint_states"] = joint_states[b]
+            env._plan["diverged"] = bool(first_bad[b] < env._plan["n_steps"])
+        if env0.encoder is None:
+            return
+        qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
+        q_sensed = qpos + np.stack([env._plan["sensor_noise"] for env in envs])
+        tau_cmd = env0.pd.commanded_torque(np.stack([env._plan["q_des"] for env in envs]), qpos, qvel)
+        # each encoding uses the samples up to its release, 0 .. floor(t_release / dt)
+        last = np.array([min(int(np.floor(env._plan["release_time"] / env0.dt + 1e-9)), n_steps) for env in envs])
+        with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
+            features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
+        for b, env in enumerate(envs):
+            env._plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
+
+    def discard_precomputed(self) -> None:
+        """Forget the planned trial (it is re-planned)."""
+        self._plan = None
+
+    @classmethod
+    def _groups(cls, envs: Sequence["DartEnv"]) -> list[list[int]]:
+        """Indices of environments with the same configuration (only those are vectorised together)."""
+        groups: dict[tuple, list[int]] = {}
+        for i, env in enumerate(envs):
+            groups.setdefault(env._config, []).append(i)
+        return list(groups.values())
 
     def finish_segment(self, states: np.ndarray, sensordata: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Release the dart, fly it to the board, score it and encode the sensors."""
         if self._plan is None:
             raise RuntimeError("finish_segment() without plan_segment()")
+        if "joint_states" not in self._plan:  # not precomputed by a batched VecEnv: compute it alone
+            type(self).precompute_segments([self], states[None], sensordata[None])
         plan, self._plan = self._plan, None
         n_steps, release_time = plan["n_steps"], plan["release_time"]
-        layout = self.layout
-        qpos = np.vstack([COCKED_POSTURE, states[:n_steps, layout.qpos]])
-        qvel = np.vstack([np.zeros(3), states[:n_steps, layout.qvel]])
-        diverged = trajectory_diverged(states[:n_steps], layout, 0.0, self.dt, _QVEL_LIMIT)
+        qpos, qvel = plan["joint_states"][: n_steps + 1, :3], plan["joint_states"][: n_steps + 1, 3:]
+        diverged = plan["diverged"]  # as trajectory_diverged(states[:n_steps], ...), computed in the batch
 
         if diverged:
             q_rel, v_rel = np.nan_to_num(qpos[-1]), np.zeros(3)
@@ -348,14 +434,25 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         info: dict[str, Any] = {
             "score": float(score),
             # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
-            "miss": float(np.clip(flight.miss, -MISS_CAP, MISS_CAP)) if flight.reached else -MISS_CAP,
+            "miss": max(-MISS_CAP, min(MISS_CAP, flight.miss)) if flight.reached else -MISS_CAP,
             "reached_board": flight.reached,
             "diverged": diverged,
             "release_time": release_time,
             "release_position": position,
             "release_velocity": velocity,
         }
-        info["sensors"] = self._sensors(plan, qpos, qvel, diverged, info)
+        features = []
+        if self.variant == 2:
+            features.append(np.array([release_time - NOMINAL_RELEASE_TIME]))
+        if self.encoder is not None:
+            encoded, info["sensed_qpos"], info["commanded_torque"] = plan["encoding"]
+            if diverged or not np.isfinite(encoded).all():
+                encoded = np.zeros(self.encoder.dim)
+            features.append(encoded)
+            if diverged:
+                info["sensed_qpos"] = np.nan_to_num(info["sensed_qpos"], posinf=0.0, neginf=0.0)
+                info["commanded_torque"] = np.nan_to_num(info["commanded_torque"], posinf=0.0, neginf=0.0)
+        info["sensors"] = np.concatenate(features) if features else np.zeros(0)
         self.last_trial = {
             "qpos": qpos,
             "release_time": release_time,
@@ -412,29 +509,8 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         d.qpos[:], d.qvel[:] = qpos, qvel
         mujoco.mj_kinematics(self.model, d)
         mujoco.mj_comPos(self.model, d)
-        jac = np.empty((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, d, jac, None, self._tip)
-        return d.site_xpos[self._tip].copy(), jac @ qvel
-
-    def _sensors(self, plan: dict, qpos: np.ndarray, qvel: np.ndarray, diverged: bool, info: dict) -> np.ndarray:
-        features = []
-        if self.variant == 2:
-            features.append(np.array([plan["release_time"] - NOMINAL_RELEASE_TIME]))
-        if self.encoder is not None:
-            # samples up to the release: 0 .. floor(t_release / dt)
-            k = min(int(np.floor(plan["release_time"] / self.dt + 1e-9)), len(qpos) - 1)
-            q_sensed = qpos[: k + 1] + plan["sensor_noise"][: k + 1]
-            tau_cmd = self.pd.commanded_torque(plan["q_des"][: k + 1], qpos[: k + 1], qvel[: k + 1])
-            info["sensed_qpos"] = q_sensed
-            info["commanded_torque"] = tau_cmd
-            if diverged:
-                features.append(np.zeros(self.encoder.dim))
-            else:
-                if k not in self._rbf_basis:  # one basis per trial length (Dart2's vary with the release)
-                    self._rbf_basis[k] = self.encoder.rbfs.basis(self.sample_times[: k + 1])
-                encoded, _ = self.encoder.encode(q_sensed, tau_cmd, self.sample_times[: k + 1], self._rbf_basis[k])
-                features.append(np.nan_to_num(encoded, nan=0.0, posinf=0.0, neginf=0.0))
-        return np.concatenate(features) if features else np.zeros(0)
+        mujoco.mj_jacSite(self.model, d, self._jac, None, self._tip)
+        return d.site_xpos[self._tip].copy(), self._jac @ qvel
 
     @staticmethod
     def _observation(qpos: np.ndarray, qvel: np.ndarray, time: float) -> np.ndarray:
