@@ -23,7 +23,7 @@ import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs  # noqa: F401  (registers the ids)
-from envs._mujoco import BatchedRolloutVecEnv
+from envs._mujoco import BatchedRolloutVecEnv, BatchRollout
 from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 
 N_TRIALS = 12
@@ -74,17 +74,18 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
             mujoco.mj_step(model, data)
 
     initial = np.stack([p[0] for p in plans])
+    runners = {n: BatchRollout(model, nthread=n) for n in (1, 2)}  # MuJoCo's own thread pool
     results = {
         "steps": total_steps,
         "mj_step": best_time(raw_mj_step, reps),
         "mj_step_bare": best_time(bare_step, reps),
-        "rollout": best_time(lambda: vec[1]._runner.run(initial, controls), reps),
-        "rollout_2t": best_time(lambda: vec[2]._runner.run(initial, controls), reps),
+        "rollout": best_time(lambda: runners[1].run(initial, controls), reps),
+        "rollout_2t": best_time(lambda: runners[2].run(initial, controls), reps),
         "batched": best_time(lambda: vec[1].step(actions), reps),
         "batched_2t": best_time(lambda: vec[2].step(actions), reps),
         "dummy": best_time(lambda: dummy.step(actions), reps),
     }
-    for v in (*vec.values(), dummy):
+    for v in (*vec.values(), dummy, *runners.values()):
         v.close()
     return results
 
@@ -111,7 +112,8 @@ def main() -> None:
         "mj_step: Python loop of mujoco.mj_step replaying the batch's trajectories (state set per trial, ctrl per step);\n"
         "rollout: the same steps in one mujoco.rollout call (C); batched: one BatchedRolloutVecEnv.step (1 thread);\n"
         "ratio = batched / mj_step (target <= 1.3), ratio/C = batched / rollout; dummy: DummyVecEnv.step;\n"
-        "speed-ups: 1 vs 2 rollout threads, for the whole step and for the rollout alone (target >= 1.8)."
+        "speed-ups: 1 vs 2 threads, for the whole step (nthread=2: two chunks on worker threads, overlapping the\n"
+        "Python work) and for the rollout alone (MuJoCo's thread pool); target >= 1.8."
     )
 
 

@@ -1,11 +1,12 @@
-"""A native SB3 ``VecEnv`` that simulates its sub-environments' segments together in one ``mujoco.rollout`` call.
+"""A native SB3 ``VecEnv`` that simulates its sub-environments' segments together in batched ``mujoco.rollout`` calls.
 
 :class:`BatchedRolloutVecEnv` behaves exactly like SB3's ``DummyVecEnv`` over the same environments and seeds
 (same observations, rewards, dones, infos, auto-reset with ``terminal_observation``), because it *is* a
-``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (on
-``nthread`` threads, without the GIL) and hands each environment its result; the ordinary per-environment
-``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The sub-environments must be
-(wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of equal sizes.
+``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (in
+``nthread`` chunks on worker threads, without the GIL) and hands each environment its result; the ordinary
+per-environment ``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The
+sub-environments must be (wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of
+equal sizes.
 
 Use it wherever SB3 takes a ``VecEnv``, e.g.
 ``make_vec_env("Dart1-v0", n_envs=12, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": 2})``.
@@ -13,6 +14,7 @@ Use it wherever SB3 takes a ``VecEnv``, e.g.
 
 import copy
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import gymnasium as gym
@@ -42,10 +44,14 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 
 
 class BatchedRolloutVecEnv(DummyVecEnv):
-    """``DummyVecEnv`` semantics, one batched MuJoCo rollout per ``step``.
+    """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
+
+    With ``nthread`` > 1 the sub-environments are split into ``nthread`` contiguous chunks, each rolled out in
+    one ``mujoco.rollout`` call on its own worker thread (the GIL is released in C). Planning the next chunk and
+    reading out a finished one run in the calling thread meanwhile, so the Python work overlaps the physics.
 
     :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
-    :param nthread: rollout threads (0 or 1: the calling thread).
+    :param nthread: rollout threads (0 or 1: one rollout call on the calling thread).
     """
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1) -> None:
@@ -55,30 +61,30 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             if not isinstance(task, SegmentMujocoEnv):
                 raise TypeError(f"{type(task).__name__} is not a SegmentMujocoEnv")
         self.nthread = int(nthread)
-        self._runner = BatchRollout(self.tasks[0].model, nthread=self.nthread)
+        n_chunks = max(1, min(self.nthread, self.num_envs))
+        self._chunks = [list(c) for c in np.array_split(np.arange(self.num_envs), n_chunks)]
+        self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in self._chunks]
+        self._executor = ThreadPoolExecutor(max_workers=n_chunks) if n_chunks > 1 else None
 
     def step_wait(self) -> VecEnvStepReturn:
-        """Plan all segments, roll them out together, then step each environment on its own result."""
-        task_class = type(self.tasks[0])
-        same_class = all(type(task) is task_class for task in self.tasks)
-        if same_class:
-            plans = task_class.prepare_segments(self.tasks, list(self.actions))
-        else:
-            plans = [task.prepare_segment(action) for task, action in zip(self.tasks, self.actions, strict=True)]
-        warmstarts = [task.segment_warmstart() for task in self.tasks]
-        if all(w is None for w in warmstarts):
-            warm = None
-        else:
-            nv = self.tasks[0].model.nv
-            warm = np.stack([np.zeros(nv) if w is None else w for w in warmstarts])
-        states, sensordata = self._runner.run(
-            np.stack([p[0] for p in plans]), [p[1] for p in plans], warmstarts=warm, models=[t.model for t in self.tasks]
-        )
-        if same_class:
-            task_class.precompute_segments(self.tasks, states, sensordata)
-        for task, plan, s, sd in zip(self.tasks, plans, states, sensordata, strict=True):
-            n = len(plan[1])
-            task.provide_rollout(s[:n], sd[:n])
+        """Plan all segments, roll them out in batches, then step each environment on its own result."""
+        launched = []
+        for chunk, runner in zip(self._chunks, self._runners, strict=True):
+            tasks = [self.tasks[i] for i in chunk]
+            plans = _prepare(tasks, [self.actions[i] for i in chunk])
+            args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
+            if self._executor is None:
+                launched.append((tasks, plans, runner.run(*args)))
+            else:
+                launched.append((tasks, plans, self._executor.submit(runner.run, *args)))
+        for tasks, plans, result in launched:
+            states, sensordata = result if isinstance(result, tuple) else result.result()
+            task_class = type(tasks[0])
+            if all(type(task) is task_class for task in tasks):
+                task_class.precompute_segments(tasks, states, sensordata)
+            for task, plan, s, sd in zip(tasks, plans, states, sensordata, strict=True):
+                n = len(plan[1])
+                task.provide_rollout(s[:n], sd[:n])
         # DummyVecEnv.step_wait, with a cheaper copy of the infos (the same values as its deepcopy)
         for env_idx in range(self.num_envs):
             obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(
@@ -94,6 +100,25 @@ class BatchedRolloutVecEnv(DummyVecEnv):
         return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
     def close(self) -> None:
-        """Close the environments and the rollout pool."""
+        """Close the environments, the worker threads and the rollout pools."""
         super().close()
-        self._runner.close()
+        if self._executor is not None:
+            self._executor.shutdown(wait=True)
+            self._executor = None
+        for runner in self._runners:
+            runner.close()
+
+
+def _prepare(tasks: list[SegmentMujocoEnv], actions: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+    task_class = type(tasks[0])
+    if all(type(task) is task_class for task in tasks):
+        return task_class.prepare_segments(tasks, actions)
+    return [task.prepare_segment(action) for task, action in zip(tasks, actions, strict=True)]
+
+
+def _warmstarts(tasks: list[SegmentMujocoEnv]) -> np.ndarray | None:
+    warmstarts = [task.segment_warmstart() for task in tasks]
+    if all(w is None for w in warmstarts):
+        return None
+    nv = tasks[0].model.nv
+    return np.stack([np.zeros(nv) if w is None else w for w in warmstarts])
