@@ -70,9 +70,11 @@ commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted 
 in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around the default
 policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected on
 ``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major. At the good policy and
-a fixed action the 9 features explain about 70 % of the variance of the miss in Dart1 (R^2 of a linear fit),
-the 10 of Dart2 about 80 %, while a regression of each feature on the exploration eligibilities has R^2 at the
-level of chance (about 0.02 with 400 trials); see ``tests/test_dart_sensors.py``.
+a fixed action the 9 features explain about two thirds of the variance of the miss in Dart1 (R^2 of a linear
+fit over 300 trials), the 10 of Dart2 over 80 % (the release time alone about 80 %), while a regression of each
+feature on the exploration eligibilities has R^2 at the level of chance (0.01 to 0.06 against 0.03 expected by
+chance with 300 trials); see ``tests/test_dart_sensors.py``. The sensed angles are differentiated over the
+whole trial; in Dart2 the encoding stops at the release sample.
 
 ## Calibration
 
@@ -97,11 +99,11 @@ Exploration: ``EXPLORATION_STD`` = 0.01 rad per knot is the recommended ``Sigma_
 configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``):
 
     good policy (GOOD_KNOTS)          mean score   std score  RMS miss  std miss
-    Dart0, exploration only             -0.00166     0.00240    0.0408    0.0407
-    Dart1, environment noise only       -0.00198     0.00398    0.0445    0.0437
-    Dart1, both                         -0.00370     0.00595    0.0608    0.0605
-    Dart2, environment noise only       -0.04712     0.09144    0.2171    0.2122
-    Dart2, both                         -0.04929     0.09217    0.2220    0.2167
+    Dart0, exploration only             -0.00166     0.00240    0.0407    0.0407
+    Dart1, environment noise only       -0.00198     0.00399    0.0445    0.0437
+    Dart1, both                         -0.00370     0.00596    0.0608    0.0605
+    Dart2, environment noise only       -0.04712     0.09141    0.2171    0.2123
+    Dart2, both                         -0.04928     0.09214    0.2220    0.2167
 
     default policy (DEFAULT_KNOTS)    mean score   std score  RMS miss  std miss
     Dart0, exploration only             -0.13339     0.02554    0.3652    0.0351
@@ -114,6 +116,13 @@ So the environment's noise perturbs the score at least as much as the exploratio
 (std 0.0040 vs 0.0024 at the good policy), by far more in Dart2, where the release time dominates (as in the
 thesis's figure 5.5a). Gains were chosen first (tracking), then the exploration std (a few cm of miss), then the
 multiplicative noise (the main actuator noise effect; the additive part adds little at these levels) to exceed it.
+
+## Vectorised use
+
+:class:`envs._mujoco.BatchedRolloutVecEnv` runs the trials of all its sub-environments in batched
+``mujoco.rollout`` calls and vectorises the planning and sensor encoding over the batch, with results
+bit-identical to ``DummyVecEnv`` (``benchmarks/trials.py`` measures it). Every trial is simulated to the latest
+possible release (0.2 s; 0.24 s in Dart2) so that all trials of a variant have the same length.
 
 ## Arguments
 
