@@ -73,8 +73,8 @@ policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error
 a fixed action the 9 features explain about two thirds of the variance of the miss in Dart1 (R^2 of a linear
 fit over 300 trials), the 10 of Dart2 over 80 % (the release time alone about 80 %), while a regression of each
 feature on the exploration eligibilities has R^2 at the level of chance (0.01 to 0.06 against 0.03 expected by
-chance with 300 trials); see ``tests/test_dart_sensors.py``. The sensed angles are differentiated over the
-whole trial; in Dart2 the encoding stops at the release sample.
+chance with 300 trials); see ``tests/test_dart_sensors.py``. Only the samples up to the release enter the
+encoding (in Dart2 their number varies with the release time).
 
 ## Calibration
 
