@@ -75,3 +75,24 @@ def test_sb3_algorithm_runs_on_the_batched_vec_env() -> None:
     model.learn(total_timesteps=16)
     assert model.num_timesteps == 16
     vec_env.close()
+
+
+def test_mixed_variants_and_options_in_one_batch() -> None:
+    """Sub-environments of different variants / encodings are grouped, padded and still equal DummyVecEnv."""
+    kwargs = [{"variant": 0}, {"variant": 1}, {"variant": 2}, {"variant": 1, "n_rbf": 2}, {"variant": 2}]
+    fns = [
+        lambda kw=kw: gym.make(f"Dart{kw['variant']}-v0", **{k: v for k, v in kw.items() if k != "variant"}) for kw in kwargs
+    ]
+    dummy, batched = DummyVecEnv(fns), BatchedRolloutVecEnv(fns, nthread=2)
+    dummy.seed(8)
+    batched.seed(8)
+    dummy.reset()
+    batched.reset()
+    actions = np.tile(GOOD_KNOTS, (len(fns), 1))
+    for _ in range(2):
+        a, b = dummy.step(actions), batched.step(actions)
+        for x, y in zip(a[:3], b[:3], strict=True):
+            np.testing.assert_array_equal(x, y)
+        for ia, ib in zip(a[3], b[3], strict=True):
+            np.testing.assert_array_equal(ia["sensors"], ib["sensors"])
+    assert [len(info["sensors"]) for info in b[3]] == [0, 9, 10, 6, 10]
