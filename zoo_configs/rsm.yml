@@ -1,18 +1,125 @@
-# RSM on the thesis's tasks: the cannon entries only, for the first end-to-end try.
+# rl-zoo3 hyperparameters of RSM (sb3_rsm.RSM: response-surface-model policy gradients, thesis chapters 4-5).
+#   python -m sb3_rsm.zoo train --algo rsm --env Cannon1-v0
+#
+# The thesis's tasks follow its protocol (sections 4.2.1, 4.4, 5.5): n_trials trials per hill-climbing step,
+# so n_timesteps = n_trials x steps x environment steps per trial (1, or 10 for Quadruped1/3).
+# learning_rate is a step length in exploration standard deviations (step_rule "normalized", the default);
+# "lin_X" decays linearly from X to 0 over the run. exploration_std is the diagonal of Sigma_e^(1/2).
+#
+# Estimators: "rsm" (Alg. 4.1, time-variant Alg. 4.3 on Quadruped1/3) on the tasks without sensors,
+# "rsm_sensor" (Alg. 5.2) on those with sensors (Cannon1, Dart1/2, Quadruped2/3), as in the thesis.
+# "Measured" below means seeded runs of this exact configuration through the Python API; the learning-curve
+# area (AUC) is the mean trial score over the whole run.
+
 Cannon0-v0:
-  n_timesteps: 150
-  policy: ConstantPolicy
+  n_timesteps: 150  # 5 trials x 30 steps
+  policy: ConstantPolicy  # the action (angle deg, speed m/s) is the plan itself
   estimator: rsm
   n_trials: 5
-  exploration_std: [1.0, 2.0]
-  learning_rate: 0.25
+  exploration_std: [1.0, 2.0]  # Sigma_e = diag(1, 4)
+  learning_rate: 0.25  # tuned by the lead for the normalized step rule
   policy_kwargs: {initial_mean: [35.0, 90.0]}
 
 Cannon1-v0:
-  n_timesteps: 150
+  n_timesteps: 150  # 5 trials x 30 steps
   policy: ConstantPolicy
+  # The sensed actuator noise explains the misses away: measured (20 seeds) expected score -2606 after 30
+  # steps, against -5322 for "rsm" and -4271 for REINFORCE's baseline (optimum -1792).
   estimator: rsm_sensor
   n_trials: 5
-  exploration_std: [0.316, 0.632]
-  learning_rate: lin_8.0
+  exploration_std: [0.316, 0.632]  # Sigma_e = diag(0.1, 0.4)
+  learning_rate: lin_8.0  # tuned by the lead: Sigma_e is small, so long steps, decaying
   policy_kwargs: {initial_mean: [35.0, 90.0]}
+
+Dart0-v0:
+  n_timesteps: 360  # 12 trials x 30 steps
+  policy: ConstantPolicy  # the 9 spline knots (rad) of the throw
+  # Measured (12 seeds): AUC -0.0213 against -0.0271 for REINFORCE's baseline (thesis figure 4.7a).
+  estimator: rsm
+  n_trials: 12
+  exploration_std: 0.01  # envs.dart.EXPLORATION_STD, the environment's recommendation
+  learning_rate: lin_1.0  # measured on Dart0: a miss of a few mm after 30 steps; constant 0.5 / 1.0 do worse
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}  # envs.dart.DEFAULT_KNOTS
+
+Dart1-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  # 1 + 9 + 9 regression features from 12 trials: without a prior the fit is under-determined and learns
+  # little (measured AUC -0.129); the penalty on sensor directions that track the eligibilities
+  # (lambda_S, Alg. 5.2) makes it tie with "rsm" (-0.081 vs -0.083, 12 / 8 seeds). REINFORCE's baseline does
+  # better on this noise level (-0.051): the actuator noise outweighs the exploration here.
+  estimator: rsm_sensor
+  sensor_penalty: 1.0
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: lin_1.0
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}
+
+Dart2-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  # Release time first among the 10 features. Measured (12 seeds) AUC -0.155 for rsm_sensor with this
+  # penalty, -0.155 for "rsm", -0.139 for REINFORCE's baseline: the release-time noise dominates 30 steps.
+  estimator: rsm_sensor
+  sensor_penalty: 1.0
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: lin_1.0
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}
+
+Quadruped0-v0:
+  n_timesteps: 600  # 30 trials x 20 steps
+  policy: ConstantPolicy  # the 24 Fourier gait coefficients (rad)
+  estimator: rsm
+  n_trials: 30
+  exploration_std: 0.01  # envs.quadruped.env.EXPLORATION_STD, the environment's recommendation
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  # envs.quadruped.gait.default_action(): the slow default trot
+  policy_kwargs: &quadruped-initial {initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0, 0.0, -1.2, -0.1, 0.0]}
+
+Quadruped1-v0:
+  n_timesteps: 4000  # 20 trials x 20 steps x 10 decisions
+  policy: ConstantPolicy
+  estimator: rsm  # time-variant (Alg. 4.3): phi_t = [e_t, sum_{u >= t} psi_u]
+  n_trials: 20
+  resample: step  # a new draw every 0.3 s segment: 10 decisions per trial
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+Quadruped2-v0:
+  n_timesteps: 600
+  policy: ConstantPolicy
+  estimator: rsm_sensor  # foot forces on RBFs (8 features)
+  n_trials: 30
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+Quadruped3-v0:
+  n_timesteps: 4000
+  policy: ConstantPolicy
+  estimator: rsm_sensor  # time-variant with sensors (Alg. 5.2)
+  n_trials: 20
+  resample: step
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+# Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS
+Pendulum-v1:
+  n_timesteps: !!float 2e5  # PENDULUM
+  policy: LinearPolicy
+  estimator: rsm
+  n_trials: 8
+  exploration_std: 0.5
+  learning_rate: 0.5
+
+Swimmer-v5:
+  n_timesteps: !!float 5e5  # SWIMMER
+  n_envs: 4
+  policy: LinearPolicy
+  estimator: rsm
+  n_trials: 8
+  exploration_std: 0.1
+  learning_rate: 1.0

@@ -1,0 +1,173 @@
+"""The rl-zoo3 entry point (``python -m sb3_rsm.zoo``) and the hyperparameter files in ``zoo_configs/``.
+
+rl-zoo3 patches Gymnasium when imported, so everything that needs it runs in a subprocess; this process only
+reads the YAML files.
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+import yaml
+
+import envs  # registers the tasks
+from sb3_rsm import ALGOS
+from sb3_rsm.common.episodic import EpisodicPolicyGradient
+from sb3_rsm.zoo import CONFIG_DIR, config_file, learning_rate_from_config
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# The thesis's protocol (sections 4.2.1, 4.4, 5.5): trials per hill-climbing step and the number of steps
+THESIS_PROTOCOL = {"Cannon": (5, 30), "Dart": (12, 30), "Quadruped0": (30, 20), "Quadruped2": (30, 20)}
+THESIS_PROTOCOL |= {"Quadruped1": (20, 20), "Quadruped3": (20, 20)}
+THESIS_TASKS = set(envs.TASK_IDS)
+GYMNASIUM_TASKS = {"Pendulum-v1", "Swimmer-v5"}
+
+# Keys rl-zoo3 consumes itself; everything else goes to the algorithm's constructor
+ZOO_KEYS = {"n_timesteps", "n_envs", "normalize", "env_kwargs", "env_wrapper", "vec_env_wrapper", "frame_stack"}
+ZOO_KEYS |= {"callback", "monitor_kwargs"}
+# ... and keys rl-zoo3 passes to the constructor from the command line (a YAML copy would clash)
+ZOO_PASSES = {"env", "tensorboard_log", "seed", "verbose", "device"}
+
+
+def _configs() -> dict[str, dict[str, dict]]:
+    return {path.stem: yaml.safe_load(path.read_text()) for path in sorted(CONFIG_DIR.glob("*.yml"))}
+
+
+def _run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    result = subprocess.run(
+        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout, check=False
+    )
+    assert result.returncode == 0, f"{args} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
+    return result
+
+
+# --- the hyperparameter files ---------------------------------------------------------------------------------
+
+
+def test_every_algorithm_has_a_config_file_and_every_file_an_algorithm():
+    assert set(_configs()) == set(ALGOS)
+    for algo in ALGOS:
+        assert config_file(algo).is_file()
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_config_entries_are_valid(algo):
+    cls = ALGOS[algo]
+    constructor = set(inspect.signature(EpisodicPolicyGradient.__init__).parameters) - {"self"}
+    config = _configs()[algo]
+    assert set(config) == THESIS_TASKS | GYMNASIUM_TASKS
+    for env_id, entry in config.items():
+        assert env_id in gym.registry, env_id
+        unknown = set(entry) - constructor - ZOO_KEYS
+        assert not unknown, f"{algo} {env_id}: unknown keys {unknown}"
+        assert not set(entry) & ZOO_PASSES, f"{algo} {env_id}: rl-zoo3 passes {set(entry) & ZOO_PASSES} itself"
+        assert entry["policy"] in cls.policy_aliases
+        assert entry.get("estimator", cls.default_estimator) in cls.estimators, f"{algo} {env_id}"
+        learning_rate_from_config(entry["learning_rate"])  # a number or lin_<number>
+        assert isinstance(entry.get("policy_kwargs", {}), dict)  # a mapping, not a string to eval
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_thesis_entries_follow_the_thesis_protocol(algo):
+    for env_id, entry in _configs()[algo].items():
+        if env_id not in THESIS_TASKS:
+            continue
+        trials, steps = next(v for k, v in THESIS_PROTOCOL.items() if env_id.startswith(k))
+        decisions = 10 if entry.get("resample") == "step" else 1
+        assert entry["n_trials"] == trials, env_id
+        assert entry["n_timesteps"] == trials * steps * decisions, env_id
+        assert entry["policy"] == "ConstantPolicy", env_id  # the action is the trial's plan
+        assert (entry.get("resample") == "step") == (env_id in ("Quadruped1-v0", "Quadruped3-v0")), env_id
+        sensors = gym.make(env_id).unwrapped.sensor_dim > 0
+        estimator = entry.get("estimator", ALGOS[algo].default_estimator)
+        assert sensors or "sensor" not in estimator, f"{algo} {env_id}: {estimator} needs sensors"
+
+
+def test_thesis_exploration_and_initial_policies():
+    from envs.dart import DEFAULT_KNOTS, EXPLORATION_STD
+    from envs.quadruped.gait import default_action
+
+    for config in _configs().values():
+        assert config["Cannon0-v0"]["exploration_std"] == [1.0, 2.0]  # Sigma_e = diag(1, 4)
+        assert config["Cannon1-v0"]["exploration_std"] == pytest.approx([0.1**0.5, 0.4**0.5], abs=1e-3)
+        for env_id, entry in config.items():
+            if env_id.startswith("Cannon"):
+                assert entry["policy_kwargs"]["initial_mean"] == [35.0, 90.0]
+            elif env_id.startswith("Dart"):
+                assert entry["exploration_std"] == EXPLORATION_STD
+                assert entry["policy_kwargs"]["initial_mean"] == pytest.approx(DEFAULT_KNOTS.tolist())
+            elif env_id.startswith("Quadruped"):
+                assert entry["policy_kwargs"]["initial_mean"] == pytest.approx(default_action().tolist())
+
+
+def test_every_entry_builds_its_model_through_rl_zoo3(tmp_path):
+    """rl-zoo3's own preprocessing (schedules, policy_kwargs, env creation) then the constructor, no training."""
+    script = textwrap.dedent(
+        """
+        import argparse, sys, yaml
+        from sb3_rsm import ALGOS
+        from sb3_rsm.zoo import config_file, register
+        register()
+        import rl_zoo3.train
+        for algo in ALGOS:
+            for env_id in yaml.safe_load(config_file(algo).read_text()):
+                manager = rl_zoo3.train.ExperimentManager(
+                    argparse.Namespace(), algo, env_id, "logs", eval_freq=-1, seed=0, verbose=0, device="cpu",
+                    config=str(config_file(algo)),
+                )
+                model, _ = manager.setup_experiment()
+                assert type(model) is ALGOS[algo], (algo, env_id)
+                model.env.close()
+                print("BUILT", algo, env_id, model.estimator, model.policy.n_params, flush=True)
+        """
+    )
+    result = _run("-c", script, cwd=tmp_path, timeout=180)
+    built = [line for line in result.stdout.splitlines() if line.startswith("BUILT ")]
+    assert len(built) == sum(len(c) for c in _configs().values())
+
+
+# --- the entry point --------------------------------------------------------------------------------------------
+
+
+def test_importing_sb3_rsm_does_not_import_rl_zoo3(tmp_path):
+    _run("-c", "import sys, sb3_rsm, sb3_rsm.zoo, envs; assert 'rl_zoo3' not in sys.modules", cwd=tmp_path)
+
+
+# reinforce also runs SubprocVecEnv workers (the tasks must be visible there), --hyperparams and evaluation
+EXTRA_ARGS = {
+    "reinforce": ["--vec-env", "subproc", "--hyperparams", "n_envs:2", "--eval-freq", "10", "--eval-episodes", "2"],
+    "rsm": [],
+    "natural_pg": [],
+}
+
+
+@pytest.mark.parametrize("algo", sorted(ALGOS))
+def test_train_and_enjoy_through_the_zoo(tmp_path, algo):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    train = ["-m", "sb3_rsm.zoo", "train", "--algo", algo, "--env", "Cannon1-v0", "-n", "20", "--seed", "0"]
+    _run(*train, "-f", "logs", "--tensorboard-log", "tb", *EXTRA_ARGS[algo], cwd=tmp_path)
+
+    run_dir = tmp_path / "logs" / algo / "Cannon1-v0_1"
+    model = ALGOS[algo].load(run_dir / "Cannon1-v0.zip")
+    assert model.num_timesteps >= 20  # whole rounds of trials: 2 envs step 2 at a time
+    config = yaml.safe_load(config_file(algo).read_text())["Cannon1-v0"]
+    assert model.estimator == config["estimator"]
+    assert model.n_trials == config["n_trials"]
+    (events,) = (tmp_path / "tb" / "Cannon1-v0").glob("*/events.out.tfevents.*")
+    tags = EventAccumulator(str(events)).Reload().Tags()["scalars"]
+    assert {"rollout/score_mean", "train/grad_norm", "policy/mean_0"} <= set(tags)
+    if algo == "reinforce":
+        assert (run_dir / "best_model.zip").is_file() and (run_dir / "evaluations.npz").is_file()
+
+    enjoy = _run("-m", "sb3_rsm.zoo", "enjoy", "--algo", algo, "--env", "Cannon1-v0", "--no-render", "-n", "3", cwd=tmp_path)
+    assert enjoy.stdout.count("Episode Reward:") == 3

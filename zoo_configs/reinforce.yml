@@ -1,0 +1,115 @@
+# rl-zoo3 hyperparameters of REINFORCE (sb3_rsm.REINFORCE, thesis section 2.2.4).
+#   python -m sb3_rsm.zoo train --algo reinforce --env Cannon0-v0
+#
+# The thesis's tasks follow its protocol (sections 4.2.1, 4.4, 5.5): n_trials trials per hill-climbing step,
+# so n_timesteps = n_trials x steps x environment steps per trial (1, or 10 for Quadruped1/3).
+# learning_rate is a step length in exploration standard deviations (step_rule "normalized", the default);
+# "lin_X" decays linearly from X to 0 over the run. exploration_std is the diagonal of Sigma_e^(1/2).
+#
+# Estimator: "baseline" everywhere, the variance-optimal constant baseline of eq. 2.9 (one per decision on
+# Quadruped1/3), the comparator of every figure in chapters 4 and 5. On Cannon0 "mean_baseline" ties with it
+# (20 seeds: expected score -1773 vs -1818 after 30 steps, optimum -1630) and plain "reinforce" / "gpomdp" are
+# far worse (-1.2e4: no baseline).
+
+Cannon0-v0:
+  n_timesteps: 150  # 5 trials x 30 steps
+  policy: ConstantPolicy  # the action (angle deg, speed m/s) is the plan itself
+  estimator: baseline
+  n_trials: 5
+  exploration_std: [1.0, 2.0]  # Sigma_e = diag(1, 4)
+  learning_rate: 0.25  # tuned by the lead for the normalized step rule
+  policy_kwargs: {initial_mean: [35.0, 90.0]}
+
+Cannon1-v0:
+  n_timesteps: 150  # 5 trials x 30 steps
+  policy: ConstantPolicy
+  estimator: baseline  # sensors are for the RSM / natural classes; REINFORCE has no sensor estimator
+  n_trials: 5
+  exploration_std: [0.316, 0.632]  # Sigma_e = diag(0.1, 0.4)
+  learning_rate: lin_8.0  # tuned by the lead: Sigma_e is small, so long steps, decaying
+  policy_kwargs: {initial_mean: [35.0, 90.0]}
+
+Dart0-v0:
+  n_timesteps: 360  # 12 trials x 30 steps
+  policy: ConstantPolicy  # the 9 spline knots (rad) of the throw
+  estimator: baseline
+  n_trials: 12
+  exploration_std: 0.01  # envs.dart.EXPLORATION_STD, the environment's recommendation
+  # Measured on Dart0 (6 seeds): lin_1.0 and lin_2.0 reach a miss of a few mm, constant 0.5 / 1.0 less close.
+  learning_rate: lin_1.0
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}  # envs.dart.DEFAULT_KNOTS
+
+Dart1-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  estimator: baseline
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: lin_1.0
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}
+
+Dart2-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  estimator: baseline
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: lin_1.0
+  policy_kwargs: {initial_mean: [0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23]}
+
+Quadruped0-v0:
+  n_timesteps: 600  # 30 trials x 20 steps
+  policy: ConstantPolicy  # the 24 Fourier gait coefficients (rad)
+  estimator: baseline
+  n_trials: 30
+  exploration_std: 0.01  # envs.quadruped.env.EXPLORATION_STD, the environment's recommendation
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  # envs.quadruped.gait.default_action(): the slow default trot
+  policy_kwargs: &quadruped-initial {initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0, 0.0, -1.2, -0.1, 0.0]}
+
+Quadruped1-v0:
+  n_timesteps: 4000  # 20 trials x 20 steps x 10 decisions
+  policy: ConstantPolicy
+  estimator: baseline  # one baseline per decision (the thesis's time-parameterised baseline)
+  n_trials: 20
+  resample: step  # a new draw every 0.3 s segment: 10 decisions per trial
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+Quadruped2-v0:
+  n_timesteps: 600
+  policy: ConstantPolicy
+  estimator: baseline
+  n_trials: 30
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+Quadruped3-v0:
+  n_timesteps: 4000
+  policy: ConstantPolicy
+  estimator: baseline
+  n_trials: 20
+  resample: step
+  exploration_std: 0.01
+  learning_rate: lin_10.0  # QUADRUPED_LR
+  policy_kwargs: *quadruped-initial
+
+# Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS
+Pendulum-v1:
+  n_timesteps: !!float 2e5  # PENDULUM
+  policy: LinearPolicy
+  estimator: baseline
+  n_trials: 8
+  exploration_std: 0.5
+  learning_rate: 0.5
+
+Swimmer-v5:
+  n_timesteps: !!float 5e5  # SWIMMER
+  n_envs: 4
+  policy: LinearPolicy
+  estimator: baseline
+  n_trials: 8
+  exploration_std: 0.1
+  learning_rate: 1.0
