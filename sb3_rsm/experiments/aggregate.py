@@ -10,6 +10,7 @@ as the mean trial score, without the trial noise) and the mean trial score elsew
 from __future__ import annotations
 
 import math
+from array import array
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,7 +21,7 @@ from sb3_rsm.experiments.runner import CellPlan
 from sb3_rsm.experiments.storage import ResultStore
 from sb3_rsm.experiments.verdicts import Estimate, mean_estimate
 
-__all__ = ["CellStats", "RunningCurve", "cell_stats"]
+__all__ = ["CellStats", "RunTable", "RunningCurve", "cell_stats"]
 
 
 class RunningCurve:
@@ -56,6 +57,34 @@ class RunningCurve:
         return stats.t.ppf(0.975, self.n - 1) * sd / math.sqrt(self.n)
 
 
+class RunTable:
+    """Per-run scalars in compact arrays (8 bytes per value), so pairing runs costs almost nothing."""
+
+    COLUMNS = ("auc", "final", "initial", "final_score", "seconds")
+
+    def __init__(self) -> None:
+        self.runs = array("q")
+        self.columns = {name: array("d") for name in self.COLUMNS}
+
+    def add(self, run: int, **values: float) -> None:
+        self.runs.append(run)
+        for name in self.COLUMNS:
+            self.columns[name].append(values[name])
+
+    def __len__(self) -> int:
+        return len(self.runs)
+
+    def values(self, name: str) -> np.ndarray:
+        return np.frombuffer(self.columns[name], dtype=np.float64) if len(self) else np.zeros(0)
+
+    def paired(self, other: RunTable, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """``name`` of the runs both tables have, in the same run order."""
+        index = {run: i for i, run in enumerate(other.runs)}
+        mine = [i for i, run in enumerate(self.runs) if run in index]
+        theirs = [index[self.runs[i]] for i in mine]
+        return self.values(name)[mine], other.values(name)[theirs]
+
+
 @dataclass
 class CellStats:
     """Aggregates of one cell.
@@ -63,21 +92,14 @@ class CellStats:
     :param plan: the cell's plan
     :param scores: mean trial score per hill-climbing step
     :param values: exact V(theta) before every step and after the last (cannon only)
-    :param auc: per run, the mean of the verdict curve over the steps
-    :param final: per run, the verdict curve's last point
-    :param initial: per run, the verdict curve's first point
-    :param final_score: per run, the mean trial score of the last step
-    :param seconds: per-run wall times
+    :param table: per run, the verdict curve's mean (``auc``), last (``final``) and first (``initial``) point,
+        the last step's mean trial score (``final_score``) and the wall time (``seconds``)
     """
 
     plan: CellPlan
     scores: RunningCurve = field(default_factory=RunningCurve)
     values: RunningCurve | None = None
-    auc: dict[int, float] = field(default_factory=dict)
-    final: dict[int, float] = field(default_factory=dict)
-    initial: dict[int, float] = field(default_factory=dict)
-    final_score: dict[int, float] = field(default_factory=dict)
-    seconds: list[float] = field(default_factory=list)
+    table: RunTable = field(default_factory=RunTable)
 
     @property
     def cell(self) -> Cell:
@@ -88,12 +110,16 @@ class CellStats:
         return self.scores.n
 
     @property
+    def seconds(self) -> np.ndarray:
+        return self.table.values("seconds")
+
+    @property
     def verdict_curve(self) -> RunningCurve:
         return self.values if self.values is not None else self.scores
 
     def estimate(self, which: str) -> Estimate:
         """Mean and CI over runs of ``"auc"``, ``"final"``, ``"initial"`` or ``"final_score"``."""
-        return mean_estimate(list(getattr(self, which).values()))
+        return mean_estimate(self.table.values(which))
 
     def trials_to(self, target: float) -> int | None:
         """Trials spent before the mean verdict curve first reaches ``target`` (None: never)."""
@@ -102,14 +128,15 @@ class CellStats:
         return int(hits[0]) * self.cell.protocol.n_trials if hits.size else None
 
     def fraction_reaching(self, target: float) -> float:
-        values = list(self.final.values())
-        return float(np.mean(np.asarray(values) >= target)) if values else math.nan
+        final = self.table.values("final")
+        return float(np.mean(final >= target)) if final.size else math.nan
 
 
 def cell_stats(plan: CellPlan, runs: int, store: ResultStore, seed: int = 0) -> CellStats:
     """Stream over the first ``runs`` run files of ``plan`` (missing or corrupt ones are skipped)."""
     result = CellStats(plan, values=RunningCurve() if plan.cell.task.is_cannon else None)
-    for job in plan.jobs(runs, seed):
+    for run in range(runs):
+        job = plan.job(run, seed)
         data = store.load(job)
         if data is None:
             continue
@@ -119,9 +146,12 @@ def cell_stats(plan: CellPlan, runs: int, store: ResultStore, seed: int = 0) -> 
         if result.values is not None:
             curve = np.asarray(data["values"], dtype=np.float64)
             result.values.add(curve)
-        result.auc[job.run] = float(curve.mean())
-        result.final[job.run] = float(curve[-1])
-        result.initial[job.run] = float(curve[0])
-        result.final_score[job.run] = float(scores[-1])
-        result.seconds.append(float(data.get("seconds", math.nan)))
+        result.table.add(
+            run,
+            auc=float(curve.mean()),
+            final=float(curve[-1]),
+            initial=float(curve[0]),
+            final_score=float(scores[-1]),
+            seconds=float(data.get("seconds", math.nan)),
+        )
     return result

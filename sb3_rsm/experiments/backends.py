@@ -53,14 +53,25 @@ class SweepSummary:
     failed: list[str] = field(default_factory=list)
 
 
+def _warm_up() -> None:
+    """The heavy imports a run triggers (the first torch optimizer pulls in torch._dynamo, about a second).
+
+    Done once in the main process before the pool forks, so that no worker pays for them and per-run times
+    measure the run itself."""
+    import torch
+
+    import envs  # noqa: F401
+    import sb3_rsm  # noqa: F401
+
+    torch.optim.SGD([torch.zeros(1, requires_grad=True)], lr=0.1)
+
+
 def _init_worker() -> None:
-    """Single-threaded maths, and the heavy imports done once (so per-run times measure the run)."""
     os.environ.update(_SINGLE_THREADED)
     import torch
 
     torch.set_num_threads(1)
-    import envs  # noqa: F401
-    import sb3_rsm  # noqa: F401
+    _warm_up()  # a no-op after a fork from a warmed-up parent
 
 
 class _Attempts:
@@ -98,6 +109,7 @@ def _format(exc: BaseException) -> str:
 
 
 def _run_local(jobs: deque[Job], attempts: _Attempts, workers: int, execute: Callable[[Job], dict[str, Any]]) -> None:
+    _warm_up()
     while jobs:
         broken = False
         with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker) as pool:

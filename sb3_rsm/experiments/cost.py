@@ -1,9 +1,10 @@
 """What the full profile would cost, projected from the per-run wall times measured so far.
 
-Each finished run stores its wall time. The projection divides it by the run's trials (seconds per
-trial of that task, environment keywords and estimator), multiplies by the trials of every run of the
-``full`` profile that is not on disk yet, and adds the gradient-quality jobs scaled by their batch
-counts. Wall time assumes the workers stay busy (the runs are many and short, so they do).
+Each finished run stores its wall time. A cell measured under the same protocol (``quick`` and ``full``
+share it) costs its median run time per run; otherwise (``tiny`` shortens the protocol) the median time
+per trial of that task and estimator is scaled to the full protocol, which overestimates because a run's
+fixed set-up cost is then counted per trial. Gradient-quality jobs scale with their batch counts. Wall
+time assumes the workers stay busy (the runs are many and short, so they do).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from sb3_rsm.experiments.aggregate import CellStats
 from sb3_rsm.experiments.registry import Cell
+from sb3_rsm.experiments.runner import CellPlan
 from sb3_rsm.experiments.storage import ResultStore
 from sb3_rsm.experiments.sweep import SweepPlan, task_key
 
@@ -53,6 +55,26 @@ def _per_trial(stats: dict[Cell, CellStats]) -> dict[tuple[str, str], float]:
     return {k: float(np.median(v)) for k, v in rates.items()}  # median: a worker's first run also pays for imports
 
 
+def _per_run(
+    cell_id: str,
+    key: str,
+    estimator: str,
+    plan: CellPlan,
+    same_protocol: dict[str, float],
+    rates: dict[tuple[str, str], float],
+    family_rates: dict[str, list[float]],
+) -> float | None:
+    """Seconds per run: measured at the same protocol, else per-trial rate (this estimator, else this task)."""
+    if cell_id in same_protocol:
+        return same_protocol[cell_id]
+    rate = rates.get((key, estimator))
+    if rate is None and key in family_rates:
+        rate = float(np.mean(family_rates[key]))
+    if rate is None:
+        return None
+    return rate * plan.cell.protocol.n_trials * plan.cell.protocol.n_updates
+
+
 def project_cost(
     full: SweepPlan, stats: dict[Cell, CellStats], store: ResultStore, gradient_seconds: dict[str, float]
 ) -> CostEstimate:
@@ -64,6 +86,7 @@ def project_cost(
     :param gradient_seconds: measured seconds per batch of each gradient job, keyed by (label, policy) text
     """
     estimate = CostEstimate(full.profile.name)
+    same_protocol = {s.plan.cell_id: float(np.median(s.seconds)) for s in stats.values() if s.n_runs}
     rates = _per_trial(stats)
     family_rates: dict[str, list[float]] = {}
     for (key, _), rate in rates.items():
@@ -71,17 +94,15 @@ def project_cost(
     for cell, plan in full.cells.items():
         if not full.is_available(cell.task):
             continue
-        rate = rates.get((task_key(cell.task), cell.estimator))
-        if rate is None and task_key(cell.task) in family_rates:  # same task, other estimator: close enough
-            rate = float(np.mean(family_rates[task_key(cell.task)]))
-        jobs = plan.jobs(full.runs(cell), full.seed)
-        estimate.runs += len(jobs)
-        if rate is None:
+        runs = full.runs(cell)
+        estimate.runs += runs
+        per_run = _per_run(plan.cell_id, task_key(cell.task), cell.estimator, plan, same_protocol, rates, family_rates)
+        if per_run is None:
             estimate.unmeasured.append(plan.cell_id)
             continue
-        per_run = rate * plan.cell.protocol.n_trials * plan.cell.protocol.n_updates
-        estimate.total_cpu_seconds += per_run * len(jobs)
-        estimate.remaining_cpu_seconds += per_run * sum(1 for job in jobs if not store.path(job).exists())
+        estimate.total_cpu_seconds += per_run * runs
+        missing = sum(1 for run in range(runs) if not store.path(plan.job(run, full.seed)).exists())
+        estimate.remaining_cpu_seconds += per_run * missing
     for job in full.gradient_jobs:
         per_batch = gradient_seconds.get(f"{job.label}|{job.policy_label}")
         if per_batch is None:

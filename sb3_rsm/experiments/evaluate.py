@@ -59,9 +59,9 @@ def effect(stats: dict[Cell, CellStats], comparison: Compare) -> tuple[Estimate,
     scale = reference_improvement(stats, comparison.a)
     if not math.isfinite(scale):
         return _NAN, f"the baseline did not improve on {comparison.a.task.label}: no effect-size unit"
-    runs = sorted(set(a.auc) & set(b.auc))
-    estimate = mean_estimate([(a.auc[r] - b.auc[r]) / scale for r in runs])
-    detail = f"AUC {a.estimate('auc').mean:.4g} vs {b.estimate('auc').mean:.4g} ({len(runs)} paired runs)"
+    auc_a, auc_b = a.table.paired(b.table, "auc")
+    estimate = mean_estimate((auc_a - auc_b) / scale)
+    detail = f"AUC {a.estimate('auc').mean:.4g} vs {b.estimate('auc').mean:.4g} ({auc_a.size} paired runs)"
     return estimate, detail
 
 

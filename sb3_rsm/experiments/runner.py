@@ -185,26 +185,27 @@ class CellPlan:
     config: ResolvedConfig
     cell_id: str
 
+    def job(self, run: int, seed: int = 0) -> HillClimbingJob:
+        """Run ``run`` of the cell (seed ``seed + run``, the same for every estimator)."""
+        protocol = self.cell.protocol
+        return HillClimbingJob(
+            cell_id=self.cell_id,
+            env_id=self.cell.task.env_id,
+            env_kwargs=json.dumps(self.config.env_kwargs, sort_keys=True),
+            algo=self.config.algo,
+            estimator=self.cell.estimator,
+            kwargs=json.dumps(self.config.kwargs, sort_keys=True),
+            n_trials=protocol.n_trials,
+            n_updates=protocol.n_updates,
+            resample=protocol.resample,
+            run=run,
+            seed=seed + run,
+            exact_value=self.cell.task.is_cannon,
+        )
+
     def jobs(self, runs: int, seed: int = 0) -> list[HillClimbingJob]:
         """The first ``runs`` runs (a smaller profile's runs are a prefix of a larger one's)."""
-        protocol = self.cell.protocol
-        return [
-            HillClimbingJob(
-                cell_id=self.cell_id,
-                env_id=self.cell.task.env_id,
-                env_kwargs=json.dumps(self.config.env_kwargs, sort_keys=True),
-                algo=self.config.algo,
-                estimator=self.cell.estimator,
-                kwargs=json.dumps(self.config.kwargs, sort_keys=True),
-                n_trials=protocol.n_trials,
-                n_updates=protocol.n_updates,
-                resample=protocol.resample,
-                run=run,
-                seed=seed + run,
-                exact_value=self.cell.task.is_cannon,
-            )
-            for run in range(runs)
-        ]
+        return [self.job(run, seed) for run in range(runs)]
 
     def manifest(self) -> dict[str, Any]:
         task, protocol = self.cell.task, self.cell.protocol
