@@ -3,7 +3,7 @@
 :class:`BatchedRolloutVecEnv` behaves exactly like SB3's ``DummyVecEnv`` over the same environments and seeds
 (same observations, rewards, dones, infos, auto-reset with ``terminal_observation``), because it *is* a
 ``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (in
-``nthread`` chunks on worker threads, without the GIL) and hands each environment its result; the ordinary
+chunks on ``nthread`` worker threads, without the GIL) and hands each environment its result; the ordinary
 per-environment ``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The
 sub-environments must be (wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of
 equal sizes.
@@ -14,7 +14,7 @@ Use it wherever SB3 takes a ``VecEnv``, e.g.
 
 import copy
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from typing import Any
 
 import gymnasium as gym
@@ -46,9 +46,11 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 class BatchedRolloutVecEnv(DummyVecEnv):
     """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
 
-    With ``nthread`` > 1 the sub-environments are split into ``nthread`` contiguous chunks, each rolled out in
-    one ``mujoco.rollout`` call on its own worker thread (the GIL is released in C). Planning the next chunk and
-    reading out a finished one run in the calling thread meanwhile, so the Python work overlaps the physics.
+    With ``nthread`` > 1 the sub-environments are split into ``2 nthread`` contiguous chunks, each rolled out in
+    one ``mujoco.rollout`` call by a pool of ``nthread`` worker threads (the GIL is released in C). Meanwhile the
+    calling thread plans the next chunks and reads out the finished ones as they complete, so the Python work
+    overlaps the physics. The environments are independent, so the order in which chunks finish does not change
+    any result.
 
     :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
     :param nthread: rollout threads (0 or 1: one rollout call on the calling thread).
@@ -61,32 +63,38 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             if not isinstance(task, SegmentMujocoEnv):
                 raise TypeError(f"{type(task).__name__} is not a SegmentMujocoEnv")
         self.nthread = int(nthread)
-        n_chunks = max(1, min(self.nthread, self.num_envs))
+        n_chunks = 1 if self.nthread <= 1 else min(2 * self.nthread, self.num_envs)
         self._chunks = [list(c) for c in np.array_split(np.arange(self.num_envs), n_chunks)]
         self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in self._chunks]
-        self._executor = ThreadPoolExecutor(max_workers=n_chunks) if n_chunks > 1 else None
+        self._executor = ThreadPoolExecutor(max_workers=self.nthread) if n_chunks > 1 else None
 
     def step_wait(self) -> VecEnvStepReturn:
         """Plan all segments, roll them out in batches, then step each environment on its own result."""
-        launched = []
+        running = {}
         for chunk, runner in zip(self._chunks, self._runners, strict=True):
             tasks = [self.tasks[i] for i in chunk]
             plans = _prepare(tasks, [self.actions[i] for i in chunk])
             args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
             if self._executor is None:
-                launched.append((tasks, plans, runner.run(*args)))
+                self._finish_chunk(chunk, tasks, plans, *runner.run(*args))
             else:
-                launched.append((tasks, plans, self._executor.submit(runner.run, *args)))
-        for tasks, plans, result in launched:
-            states, sensordata = result if isinstance(result, tuple) else result.result()
-            task_class = type(tasks[0])
-            if all(type(task) is task_class for task in tasks):
-                task_class.precompute_segments(tasks, states, sensordata)
-            for task, plan, s, sd in zip(tasks, plans, states, sensordata, strict=True):
-                n = len(plan[1])
-                task.provide_rollout(s[:n], sd[:n])
-        # DummyVecEnv.step_wait, with a cheaper copy of the infos (the same values as its deepcopy)
-        for env_idx in range(self.num_envs):
+                running[self._executor.submit(runner.run, *args)] = (chunk, tasks, plans)
+        for future in as_completed(running):
+            self._finish_chunk(*running[future], *future.result())
+        infos = [_copy_info(info) for info in self.buf_infos]
+        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
+
+    def _finish_chunk(
+        self, chunk: list[int], tasks: list[SegmentMujocoEnv], plans: list, states: np.ndarray, sensordata: np.ndarray
+    ) -> None:
+        task_class = type(tasks[0])
+        if all(type(task) is task_class for task in tasks):
+            task_class.precompute_segments(tasks, states, sensordata)
+        for task, plan, s, sd in zip(tasks, plans, states, sensordata, strict=True):
+            n = len(plan[1])
+            task.provide_rollout(s[:n], sd[:n])
+        # DummyVecEnv.step_wait for these environments (the infos are copied by the caller)
+        for env_idx in chunk:
             obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(
                 self.actions[env_idx]
             )
@@ -96,8 +104,6 @@ class BatchedRolloutVecEnv(DummyVecEnv):
                 self.buf_infos[env_idx]["terminal_observation"] = obs
                 obs, self.reset_infos[env_idx] = self.envs[env_idx].reset()
             self._save_obs(env_idx, obs)
-        infos = [_copy_info(info) for info in self.buf_infos]
-        return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
     def close(self) -> None:
         """Close the environments, the worker threads and the rollout pools."""
