@@ -20,7 +20,7 @@ import yaml
 import envs  # registers the tasks
 from sb3_rsm import ALGOS
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
-from sb3_rsm.zoo import CONFIG_DIR, config_file, learning_rate_from_config
+from sb3_rsm.zoo import CONFIG_DIR, _defaults, config_file, learning_rate_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -136,6 +136,24 @@ def test_every_entry_builds_its_model_through_rl_zoo3(tmp_path):
 
 
 # --- the entry point --------------------------------------------------------------------------------------------
+
+
+def test_learning_rate_from_config_matches_rl_zoo3s_meaning():
+    assert learning_rate_from_config(0.25) == 0.25 and isinstance(learning_rate_from_config(2), float)
+    schedule = learning_rate_from_config("lin_8.0")  # rl-zoo3: linear from 8 to 0 over the run
+    assert [schedule(p) for p in (1.0, 0.5, 0.0)] == pytest.approx([8.0, 4.0, 0.0])
+    assert type(schedule).__module__.startswith("stable_baselines3")  # unpickles without rl-zoo3
+    for bad in ("exp_0.1", "lin_x", "0.1", True, None):
+        with pytest.raises(ValueError, match="learning_rate"):
+            learning_rate_from_config(bad)
+
+
+def test_defaults_go_before_the_users_arguments():
+    assert _defaults("train", ["--algo", "natural_pg"])[-2:] == ["--conf-file", str(config_file("natural_pg"))]
+    assert "--conf-file" not in _defaults("train", ["--algo", "ppo"])  # rl-zoo3's own file for its algorithms
+    assert "--no-render" in _defaults("enjoy", ["--env", "Dart1-v0"])
+    assert "--no-render" not in _defaults("enjoy", ["--env", "Pendulum-v1"])
+    assert _defaults("plot_train", ["--algo", "rsm"]) == []
 
 
 def test_importing_sb3_rsm_does_not_import_rl_zoo3(tmp_path):

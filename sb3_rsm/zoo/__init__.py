@@ -1,18 +1,22 @@
 """Run sb3-rsm's algorithms through the RL Baselines3 Zoo (rl-zoo3).
 
 ``python -m sb3_rsm.zoo train --algo rsm --env Cannon1-v0`` (and ``enjoy``, ``record_video``) runs rl-zoo3's
-own scripts, so every rl-zoo3 option works, after three things are in place:
+own scripts, so every rl-zoo3 option works, once these are in place:
 
 - our algorithms are in rl-zoo3's algorithm table. rl-zoo3 has no plugin hook for algorithms, but every module
   imports the one dictionary ``rl_zoo3.utils.ALGOS`` by name, so updating that dictionary in place registers
-  them everywhere (``train``, ``enjoy``, ``record_video``, the experiment manager);
+  them everywhere (``train``, ``enjoy``, ``record_video``, the experiment manager). Their Optuna search space
+  (``-optimize``: the step length and its schedule) goes into ``HYPERPARAMS_SAMPLER`` the same way;
 - the ``envs`` package is imported, which registers the thesis's tasks. SubprocVecEnv workers need nothing
   more: rl-zoo3 pickles the environment spec, whose entry point (``envs.cannon:CannonEnv``, ...) the worker
   imports by name;
+- ``learning_rate: lin_X`` becomes SB3's own ``LinearSchedule`` rather than rl-zoo3's ``SimpleLinearSchedule``
+  (same values), and a constant stays a float, so a saved model loads without rl-zoo3;
 - the defaults suit this package: ``--conf-file`` is ``zoo_configs/<algo>.yml`` when that file exists,
-  ``--algo`` is ``rsm``, ``--device`` is ``cpu`` (the controllers are tiny), and ``enjoy`` / ``record_video``
-  read ``-f logs`` (train's default) instead of downloading from the Hugging Face hub. Defaults are placed
-  before the user's arguments, so anything given on the command line wins.
+  ``--algo`` is ``rsm``, ``--device`` is ``cpu`` (the controllers are tiny); ``enjoy`` / ``record_video``
+  read ``-f logs`` (train's default) instead of downloading from the Hugging Face hub, and ``enjoy`` does not
+  render the thesis's tasks on screen (they render ``rgb_array`` only; ``record_video`` films them). Defaults
+  are placed before the user's arguments, so anything given on the command line wins.
 
 Importing this package does not import rl-zoo3 (it patches Gymnasium's ``TimeLimit`` globally); only
 :func:`main` and :func:`register` do.
@@ -29,6 +33,7 @@ from typing import Any
 
 from stable_baselines3.common.utils import LinearSchedule
 
+from envs import TASK_IDS
 from sb3_rsm import ALGOS
 
 __all__ = ["CONFIG_DIR", "SCRIPTS", "config_file", "learning_rate_from_config", "main", "register"]
@@ -129,16 +134,19 @@ def _defaults(script: str, args: Sequence[str]) -> list[str]:
         return []
     parser = argparse.ArgumentParser(add_help=False)
     parser.add_argument("--algo", default="rsm")
-    algo = parser.parse_known_args(args)[0].algo
+    parser.add_argument("--env", default="")
+    known = parser.parse_known_args(args)[0]
     defaults = ["--algo", "rsm"]
     if script == "train":
         defaults += ["--device", "cpu"]
-        if config_file(algo).is_file():
-            defaults += ["--conf-file", str(config_file(algo))]
+        if config_file(known.algo).is_file():
+            defaults += ["--conf-file", str(config_file(known.algo))]
     else:
         defaults += ["-f", "logs"]
-        if script == "enjoy":
-            defaults += ["--device", "cpu"]
+    if script == "enjoy":
+        defaults += ["--device", "cpu"]
+        if known.env in TASK_IDS:  # they render "rgb_array" only; enjoy would ask for "human"
+            defaults += ["--no-render"]
     return defaults
 
 
