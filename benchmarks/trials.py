@@ -11,12 +11,14 @@ For each dart variant this measures, in one process:
 * ``dummy``: the same 12 trials through SB3's ``DummyVecEnv`` (each environment rolls out alone), for reference;
 * the 2-thread speed-up of the batched step (target >= 1.8) and of its physics part alone (``rollout``).
 
-Times are the best of several repetitions (robust when the machine is shared).
+Times are the best of several interleaved repetitions (robust when the machine is shared; the thread speed-ups
+need two idle cores to show).
 Usage: ``python benchmarks/trials.py [--reps N]``.
 """
 
 import argparse
 import time
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -29,13 +31,16 @@ from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 N_TRIALS = 12
 
 
-def best_time(fn, reps: int) -> float:
-    times = []
+def best_times(fns: dict[str, Callable[[], object]], reps: int) -> dict[str, float]:
+    """Best wall time of each function over ``reps`` rounds; the rounds interleave the functions, so every one
+    of them sees the same conditions on a shared machine."""
+    best = dict.fromkeys(fns, float("inf"))
     for _ in range(reps):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        for name, fn in fns.items():
+            start = time.perf_counter()
+            fn()
+            best[name] = min(best[name], time.perf_counter() - start)
+    return best
 
 
 def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
@@ -52,9 +57,7 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
 
     # the physics the batch simulates: its initial states and control sequences
     tasks = vec[1].tasks
-    plans = [task.prepare_segment(a) for task, a in zip(tasks, actions, strict=True)]
-    for task in tasks:
-        task._pending = None
+    plans = [task.prepare_segment(a) for task, a in zip(tasks, actions, strict=True)]  # (the next step re-plans)
     n_steps = max(len(p[1]) for p in plans)
     total_steps = N_TRIALS * n_steps
     model = tasks[0].model
@@ -69,22 +72,17 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
                 data.ctrl[:] = flat_controls[i * n_steps + t]
                 mujoco.mj_step(model, data)
 
-    def bare_step() -> None:  # the reference without the ctrl copies: mj_step alone
-        for _ in range(total_steps):
-            mujoco.mj_step(model, data)
-
     initial = np.stack([p[0] for p in plans])
     runners = {n: BatchRollout(model, nthread=n) for n in (1, 2)}  # MuJoCo's own thread pool
-    results = {
-        "steps": total_steps,
-        "mj_step": best_time(raw_mj_step, reps),
-        "mj_step_bare": best_time(bare_step, reps),
-        "rollout": best_time(lambda: runners[1].run(initial, controls), reps),
-        "rollout_2t": best_time(lambda: runners[2].run(initial, controls), reps),
-        "batched": best_time(lambda: vec[1].step(actions), reps),
-        "batched_2t": best_time(lambda: vec[2].step(actions), reps),
-        "dummy": best_time(lambda: dummy.step(actions), reps),
+    fns = {
+        "mj_step": raw_mj_step,
+        "rollout": lambda: runners[1].run(initial, controls),
+        "rollout_2t": lambda: runners[2].run(initial, controls),
+        "batched": lambda: vec[1].step(actions),
+        "batched_2t": lambda: vec[2].step(actions),
+        "dummy": lambda: dummy.step(actions),
     }
+    results = {"steps": total_steps, **best_times(fns, reps)}
     for v in (*vec.values(), dummy, *runners.values()):
         v.close()
     return results
@@ -92,7 +90,7 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reps", type=int, default=40, help="repetitions per measurement")
+    parser.add_argument("--reps", type=int, default=50, help="interleaved repetitions per measurement")
     args = parser.parse_args()
     print(f"{N_TRIALS} trials per batch, best of {args.reps} repetitions, times in ms")
     print(
