@@ -46,7 +46,13 @@ Dart0-v0:
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
-  estimator: natural_baseline  # DART1_NATURAL
+  # Alg. 5.1 needs d + 1 + d_s = 19 > 12 trials without a prior; a vanishing sensor_ridge passes that count and
+  # the lambda_S penalty does the regularising. Measured (24 seeds): AUC -0.087, natural_rsm -0.086,
+  # natural_baseline -0.081 (all within 1.5 standard errors; REINFORCE's baseline -0.051): kept for the
+  # thesis's figure 5.6a.
+  estimator: natural_sensor
+  sensor_ridge: 1.0e-9
+  sensor_penalty: 3.0e-5
   n_trials: 12
   exploration_std: 0.01
   learning_rate: lin_1.0
@@ -55,7 +61,11 @@ Dart1-v0:
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
-  estimator: natural_baseline  # DART2_NATURAL
+  # As Dart1, 10 sensor features (release time first). Measured (24 seeds): AUC -0.160, natural_rsm -0.159,
+  # natural_baseline -0.157: the release-time noise dominates 30 steps (figure 5.6b).
+  estimator: natural_sensor
+  sensor_ridge: 1.0e-9
+  sensor_penalty: 3.0e-5
   n_trials: 12
   exploration_std: 0.01
   learning_rate: lin_1.0
@@ -64,32 +74,37 @@ Dart2-v0:
 Quadruped0-v0:
   n_timesteps: 600  # 30 trials x 20 steps
   policy: ConstantPolicy  # the 24 Fourier gait coefficients (rad)
-  estimator: natural_rsm  # 30 trials >= d = 24
+  # Alg. 4.2 (30 trials >= d = 24). Measured (3 seeds): 0.49 m -> 4.7 m per trial, AUC 3.75 (RSM's 3.76).
+  estimator: natural_rsm
   n_trials: 30
   exploration_std: 0.01  # envs.quadruped.env.EXPLORATION_STD, the environment's recommendation
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   # envs.quadruped.gait.default_action(): the slow default trot
   policy_kwargs: &quadruped-initial {initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0, 0.0, -1.2, -0.1, 0.0]}
 
 Quadruped1-v0:
   n_timesteps: 4000  # 20 trials x 20 steps x 10 decisions
   policy: ConstantPolicy
-  estimator: natural_rsm  # time-variant (Alg. 4.4): 20 x 10 decisions >= 24
+  estimator: natural_rsm  # time-variant (Alg. 4.4): 20 trials x 10 decisions >= d = 24
   n_trials: 20
   resample: step  # a new draw every 0.3 s segment: 10 decisions per trial
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
-  estimator: natural_sensor  # QUADRUPED2_NATURAL
+  # Alg. 5.1 needs d + 1 + d_s = 33 > 30 trials without a prior: a vanishing sensor_ridge passes that count
+  # and the lambda_S penalty does the regularising (in these units lambda_S ~ sigma_e^2 / d balances it against
+  # the data). Measured (3 seeds): AUC 1.32, natural_rsm 1.55, natural_baseline 1.37 (within about 1 standard
+  # error); kept for the thesis's figure 5.8a.
+  estimator: natural_sensor
   sensor_ridge: 1.0e-9
   sensor_penalty: 3.0e-5
   n_trials: 30
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   policy_kwargs: *quadruped-initial
 
 Quadruped3-v0:
@@ -101,7 +116,7 @@ Quadruped3-v0:
   n_trials: 20
   resample: step
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 # Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS

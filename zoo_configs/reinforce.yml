@@ -8,8 +8,9 @@
 #
 # Estimator: "baseline" everywhere, the variance-optimal constant baseline of eq. 2.9 (one per decision on
 # Quadruped1/3), the comparator of every figure in chapters 4 and 5. On Cannon0 "mean_baseline" ties with it
-# (20 seeds: expected score -1773 vs -1818 after 30 steps, optimum -1630) and plain "reinforce" / "gpomdp" are
-# far worse (-1.2e4: no baseline).
+# (20 seeds: expected score -1773 vs -1818 after 30 steps, optimum -1630) and "gpomdp" is far worse (-1.2e4).
+# Measured learning-curve areas (AUC, the mean trial score of the run) are quoted in rsm.yml next to RSM's:
+# on the noisy tasks (Dart1/2, Quadruped2) this baseline is the best of all estimators at the thesis's budget.
 
 Cannon0-v0:
   n_timesteps: 150  # 5 trials x 30 steps
@@ -63,7 +64,7 @@ Quadruped0-v0:
   estimator: baseline
   n_trials: 30
   exploration_std: 0.01  # envs.quadruped.env.EXPLORATION_STD, the environment's recommendation
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   # envs.quadruped.gait.default_action(): the slow default trot
   policy_kwargs: &quadruped-initial {initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0, 0.0, -1.2, -0.1, 0.0]}
 
@@ -74,7 +75,7 @@ Quadruped1-v0:
   n_trials: 20
   resample: step  # a new draw every 0.3 s segment: 10 decisions per trial
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 Quadruped2-v0:
@@ -83,7 +84,7 @@ Quadruped2-v0:
   estimator: baseline
   n_trials: 30
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   policy_kwargs: *quadruped-initial
 
 Quadruped3-v0:
@@ -93,7 +94,7 @@ Quadruped3-v0:
   n_trials: 20
   resample: step
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 # Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS

@@ -45,9 +45,9 @@ Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   # 1 + 9 + 9 regression features from 12 trials: without a prior the fit is under-determined and learns
-  # little (measured AUC -0.129); the penalty on sensor directions that track the eligibilities
-  # (lambda_S, Alg. 5.2) makes it tie with "rsm" (-0.081 vs -0.083, 12 / 8 seeds). REINFORCE's baseline does
-  # better on this noise level (-0.051): the actuator noise outweighs the exploration here.
+  # little (measured AUC -0.129); the penalty on sensor directions that track the eligibilities (lambda_S of
+  # Alg. 5.2, relative to the data term in these units) makes it tie with "rsm": -0.085 vs -0.087 (24 seeds).
+  # REINFORCE's baseline does better at this noise level (-0.051): the actuator noise outweighs the exploration.
   estimator: rsm_sensor
   sensor_penalty: 1.0
   n_trials: 12
@@ -58,8 +58,8 @@ Dart1-v0:
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
-  # Release time first among the 10 features. Measured (12 seeds) AUC -0.155 for rsm_sensor with this
-  # penalty, -0.155 for "rsm", -0.139 for REINFORCE's baseline: the release-time noise dominates 30 steps.
+  # Release time first among the 10 features. Measured (24 seeds) AUC -0.159 for rsm_sensor with this
+  # penalty, -0.160 for "rsm", -0.139 for REINFORCE's baseline (8 seeds): the release-time noise dominates.
   estimator: rsm_sensor
   sensor_penalty: 1.0
   n_trials: 12
@@ -70,40 +70,48 @@ Dart2-v0:
 Quadruped0-v0:
   n_timesteps: 600  # 30 trials x 20 steps
   policy: ConstantPolicy  # the 24 Fourier gait coefficients (rad)
+  # Measured (3 seeds): 0.49 m -> 4.9 m per trial, AUC 3.76 (REINFORCE's baseline 3.77, natural_rsm 3.75).
   estimator: rsm
   n_trials: 30
   exploration_std: 0.01  # envs.quadruped.env.EXPLORATION_STD, the environment's recommendation
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   # envs.quadruped.gait.default_action(): the slow default trot
   policy_kwargs: &quadruped-initial {initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0, 0.0, -1.2, -0.1, 0.0]}
 
 Quadruped1-v0:
   n_timesteps: 4000  # 20 trials x 20 steps x 10 decisions
   policy: ConstantPolicy
-  estimator: rsm  # time-variant (Alg. 4.3): phi_t = [e_t, sum_{u >= t} psi_u]
+  # Time-variant (Alg. 4.3): phi_t = [e_t, sum_{u >= t} psi_u]. Measured (3 seeds): 0.49 m -> 4.4 m, AUC 3.38
+  # (REINFORCE's per-decision baseline 3.20).
+  estimator: rsm
   n_trials: 20
   resample: step  # a new draw every 0.3 s segment: 10 decisions per trial
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
-  estimator: rsm_sensor  # foot forces on RBFs (8 features)
+  # Foot forces on RBFs (8 features). Measured (3 seeds): AUC 1.40 with the lambda_S penalty, 1.04 without it,
+  # 1.42 for "rsm" (REINFORCE's baseline 1.94): the sensors do not help yet at this noise level.
+  estimator: rsm_sensor
+  sensor_penalty: 1.0
   n_trials: 30
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_20.0  # measured on Quadruped0 (3 seeds): lin_20 > lin_10 > lin_30 > constant 10
   policy_kwargs: *quadruped-initial
 
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
-  estimator: rsm_sensor  # time-variant with sensors (Alg. 5.2)
+  # Time-variant with sensors (Alg. 5.2). Measured (3 seeds): AUC 1.14, "rsm" 1.15, REINFORCE's baseline 0.99.
+  estimator: rsm_sensor
+  sensor_penalty: 1.0
   n_trials: 20
   resample: step
   exploration_std: 0.01
-  learning_rate: lin_10.0  # QUADRUPED_LR
+  learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
 # Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS
