@@ -176,7 +176,12 @@ def main(argv: Sequence[str] | None = None) -> None:
             raise SystemExit(f"unknown script {argv[0]!r}")
         return
     script, args = argv[0], argv[1:]
-    register()
+    try:
+        register()
+    except ModuleNotFoundError as error:
+        if error.name != "rl_zoo3":
+            raise
+        raise SystemExit("python -m sb3_rsm.zoo needs rl-zoo3: pip install 'sb3-rsm[zoo]'") from error
     run = _script(script)
     old_argv = sys.argv
     sys.argv = [f"sb3_rsm.zoo {script}", *_defaults(script, args), *args]  # rl-zoo3's scripts parse sys.argv
