@@ -12,6 +12,7 @@ one failed attempt; the pool is rebuilt and the sweep goes on.
 from __future__ import annotations
 
 import os
+import sys
 import traceback
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -223,7 +224,10 @@ def run_jobs(
     summary.submitted = len(pending)
     if not pending:
         return summary
-    with tqdm(total=len(pending), desc=description, unit="job", disable=not progress, dynamic_ncols=True) as bar:
+    interval = 0.5 if sys.stderr.isatty() else 30.0  # a log file gets a line every 30 s, not every job
+    with tqdm(
+        total=len(pending), desc=description, unit="job", disable=not progress, dynamic_ncols=True, mininterval=interval
+    ) as bar:
 
         def on_done() -> None:
             bar.update(1)

@@ -20,7 +20,9 @@ errors are measured in exploration-normalised coordinates z = theta / sigma_e (t
 where Gaussian exploration is isotropic, so angles and speeds (or knots and Fourier terms) weigh alike.
 
 The table's variance-reduction ratio is MSE(baseline) / MSE(estimator): above 1 the estimator is more
-accurate than the baseline estimator.
+accurate than the baseline estimator. Since the algorithms' default step rule ("normalized") uses only the
+estimate's direction, the mean cosine between estimate and reference (in the same coordinates) is reported
+too: a heavy-tailed estimator can have a large MSE and still point the right way most of the time.
 """
 
 from __future__ import annotations
@@ -81,7 +83,8 @@ class GradientJob:
         return run_gradient_quality(self)
 
     def is_valid(self, result: dict[str, Any]) -> bool:
-        return result.get("n_batches") == self.n_batches and set(result.get("mse", {})) == set(json.loads(self.estimators))
+        methods = set(json.loads(self.estimators))
+        return result.get("n_batches") == self.n_batches and set(result.get("cosine", {})) == methods
 
 
 def _simulate(job: GradientJob) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
@@ -148,16 +151,19 @@ def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
     env.close()
 
     squared_errors: dict[str, np.ndarray] = {}
+    cosines: dict[str, float] = {}
     for method, opts in options.items():
-        errors = np.empty(B)
+        errors, cosine = np.empty(B), np.empty(B)
         for b, rows in enumerate(batches):
-            g = estimate(
-                method, psi[rows], rewards[rows], psi_cov, sensors[rows] if method in SENSOR_METHODS else None, **opts
-            )
+            batch_sensors = sensors[rows] if method in SENSOR_METHODS else None
+            g = estimate(method, psi[rows], rewards[rows], psi_cov, batch_sensors, **opts)
             if method in NATURAL_METHODS:
                 g = fisher_scale * g
-            errors[b] = float(np.sum((std * (g - references[b])) ** 2))
+            z, z_ref = std * g, std * references[b]
+            errors[b] = float(np.sum((z - z_ref) ** 2))
+            cosine[b] = float(z @ z_ref / max(np.linalg.norm(z) * np.linalg.norm(z_ref), 1e-300))
         squared_errors[method] = errors
+        cosines[method] = float(cosine.mean())
     signal = float(np.mean(np.sum((std * references) ** 2, axis=1)))
     mse = {m: float(e.mean()) for m, e in squared_errors.items()}
     ratios = {m: summarize_ratio(squared_errors.get("baseline"), e, job.seed) for m, e in squared_errors.items()}
@@ -173,6 +179,7 @@ def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
         "reference_mse": reference_mse,
         "mse": mse,
         "ratio": ratios,
+        "cosine": cosines,
         "seconds": time.perf_counter() - start,
     }
 

@@ -62,7 +62,7 @@ def plot_experiment(
     for col, panel in enumerate(panels):
         ax = axes[0, col]
         letter = chr(ord("a") + col)
-        ax.set_title(f"({letter}) {panel.task.label}", fontsize=10)
+        ax.set_title(f"({letter}) {panel.heading}", fontsize=10)
         if unavailable and panel.task.label in unavailable:
             ax.text(0.5, 0.5, "environment unavailable", ha="center", va="center", transform=ax.transAxes, color="0.4")
         runs = 0

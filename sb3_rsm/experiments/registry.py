@@ -86,6 +86,11 @@ class Panel:
     task: Task
     protocol: Protocol
     estimators: tuple[str, ...]
+    title: str = ""  # the panel's title when the task's label is not enough (figure 5.3's noise levels)
+
+    @property
+    def heading(self) -> str:
+        return self.title or self.task.label
 
     def cell(self, estimator: str) -> Cell:
         return Cell(self.task, self.protocol, estimator)
@@ -217,7 +222,10 @@ EXPERIMENTS: dict[str, Experiment] = {
             "5.3",
             "Baseline, natural baseline, natural RSM and natural sensor on cannon1 with 0.1, 0.5, 1 and 2 Sigma_u",
             "5.2.3",
-            tuple(Panel(cannon1_with_noise(s), CANNON_PROTOCOL, NATURAL_SENSOR_SET) for s in NOISE_LEVELS),
+            tuple(
+                Panel(cannon1_with_noise(s), CANNON_PROTOCOL, NATURAL_SENSOR_SET, f"cannon1, {s:g} Sigma_u")
+                for s in NOISE_LEVELS
+            ),
         ),
         Experiment(
             "5.6",
@@ -249,7 +257,7 @@ PROFILES: dict[str, Profile] = {
         ),
         Profile(
             "quick",
-            runs={"cannon": 100, "dart": 30, "quadruped": 6},
+            runs={"cannon": 300, "dart": 30, "quadruped": 6},
             gradient_batches={"cannon": 400, "dart": 60, "quadruped": 24},
             description="the thesis's protocol with fewer runs; under 30 minutes on 2 cores",
         ),

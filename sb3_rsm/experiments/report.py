@@ -26,7 +26,8 @@ from sb3_rsm.experiments.verdicts import NEGLIGIBLE, SUBSTANTIAL
 
 __all__ = ["ReportInputs", "write_report"]
 
-_MARK = {"holds": "holds", "does not hold": "**does not hold**", "inconclusive": "_inconclusive_"}
+_UNRELIABLE = 0.25  # a reference whose own MSE exceeds this share of |gradient|^2 cannot rank estimators
+_MARK = {"holds": "holds", "does not hold": "**does not hold**", "inconclusive": "_inconclusive at this run count_"}
 
 
 @dataclass
@@ -149,7 +150,10 @@ def _gradient_lines(gradient: list[dict[str, Any]]) -> list[str]:
                 continue
             r, lo, hi = g["ratio"][e]
             cells.append(f"{_fmt(r, 3)} [{_fmt(lo, 2)}, {_fmt(hi, 2)}]")
-        ref = g["reference"] + ("" if g["reference"] == "exact" else f" (its MSE ≈ {_fmt(g['reference_mse'], 2)})")
+        ref = g["reference"]
+        if ref != "exact":  # the pooled reference is noisy itself: how much of the signal is its error?
+            share = g["reference_mse"] / g["signal"] if g["signal"] > 0 else math.inf
+            ref += f" (its MSE: {100 * share:.0f} % of the signal{', unreliable' if share > _UNRELIABLE else ''})"
         rows.append(
             [
                 g["label"],
@@ -168,10 +172,19 @@ def _gradient_lines(gradient: list[dict[str, Any]]) -> list[str]:
         "exploration-normalised coordinates (gradient times sigma_e); natural estimators are mapped to the plain "
         "gradient with the analytic Fisher matrix, ∇V = F g_nat with F = T Sigma_e^-1. Reference: the exact gradient on "
         "the cannon; elsewhere the RSM estimator on all other batches pooled (leave-one-out), whose own MSE is shown "
-        "(it inflates every estimator's MSE alike and pulls ratios towards 1). The policies are the initial plan and "
+        "(it inflates every estimator's MSE alike and pulls ratios towards 1; above "
+        f"{100 * _UNRELIABLE:.0f} % of the signal the row is marked unreliable). The policies are the initial plan and "
         "one half-way to a known good plan (cannon: the exact optimum; dart: GOOD_KNOTS; quadruped: FAST_ACTION).",
         "",
         *_table(header, rows),
+        "",
+        "Direction: mean cosine between each estimate and the reference (1: always the right direction; the "
+        "normalized step rule only uses the direction).",
+        "",
+        *_table(
+            ["task", "policy", *present],
+            ([g["label"], g["policy"], *(_fmt(g["cosine"].get(e, math.nan), 3) for e in present)] for g in gradient),
+        ),
     ]
 
 
