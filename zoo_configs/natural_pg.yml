@@ -119,20 +119,27 @@ Quadruped3-v0:
   learning_rate: lin_10.0  # measured on Quadruped1 (3 seeds, RSM): lin_10 >= lin_20
   policy_kwargs: *quadruped-initial
 
-# Standard Gymnasium tasks with a linear controller u = W obs (no bias), as in ARS
+# Standard Gymnasium tasks with a linear controller u = W obs (no bias, W = 0 at the start), as in ARS.
+# Pendulum-v1 is a smoke test more than a benchmark: no linear controller of (cos, sin, thetadot) swings the
+# pendulum up; the best of 120 random W scores about -1050 per episode against -1160 for W = 0.
 Pendulum-v1:
-  n_timesteps: !!float 2e5  # PENDULUM
+  n_timesteps: !!float 1e5  # 500 episodes
   policy: LinearPolicy
   estimator: natural_rsm
-  n_trials: 8
+  n_trials: 16  # the random start angle makes every score noisy
   exploration_std: 0.5
-  learning_rate: 0.5
+  # Measured (RSM, 2 seeds; scores with exploration): -1552 -> -1273 over the last 10 % of the run; std 1.0
+  # with a constant step of 1.0 reached -1305 (natural_rsm -1345).
+  learning_rate: lin_2.0
 
 Swimmer-v5:
-  n_timesteps: !!float 5e5  # SWIMMER
+  # Natural estimators need n >= d = 16 (8 observations x 2 actions); the empirical Fisher of 16 trials is
+  # barely invertible (measured -8 -> 25 over the last 10 % of the run), of 32 it is fine (-2 -> 286;
+  # natural_baseline 286; 1 seed each).
+  n_timesteps: !!float 5e5  # 500 trials
   n_envs: 4
   policy: LinearPolicy
   estimator: natural_rsm
-  n_trials: 16  # natural estimators need n >= d = 16 (8 observations x 2 actions)
+  n_trials: 32
   exploration_std: 0.1
   learning_rate: 1.0
