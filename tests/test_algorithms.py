@@ -175,3 +175,13 @@ def test_adapted_exploration_changes_std_and_stays_positive():
     model.learn(100)
     std = model.policy.exploration_std
     assert np.all(std > 0) and not np.allclose(std, [1.0, 2.0])
+
+
+def test_subproc_env_without_sensor_attributes():
+    """Standard tasks declare no ``sensor_dim`` / ``decisions_per_trial``; asking must not kill the workers."""
+    env = make_vec_env("Pendulum-v1", n_envs=2, vec_env_cls=SubprocVecEnv)
+    model = RSM("LinearPolicy", env, n_trials=2, exploration_std=0.3, seed=0)
+    assert model.sensor_dim is None
+    model.learn(400)
+    env.close()
+    assert model.num_timesteps == 400

@@ -204,6 +204,7 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
         self.dt = dt
         self.trial_steps = round(TRIAL_DURATION / dt)
         self.n_decisions = round(TRIAL_DURATION / SEGMENT_DURATION) if variant in (1, 3) else 1
+        self.decisions_per_trial = self.n_decisions  # the attribute sb3-rsm's algorithms read for their n T >= d check
         self.segment_steps = self.trial_steps // self.n_decisions
         self._force_ids = np.array([self.model.sensor_adr[self.model.sensor(s).id] for s in FOOT_SENSORS])
         self.encoder = None

@@ -177,23 +177,20 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         """d_s from the environment's ``sensor_dim`` attribute (None when it does not declare one)."""
         if self.env is None:
             return getattr(self, "sensor_dim", None)
-        try:
-            dims = set(self.env.get_attr("sensor_dim"))
-        except AttributeError:
+        if not self.env.has_attr("sensor_dim"):  # (a missing attribute would kill a SubprocVecEnv worker)
             return None
+        dims = set(self.env.get_attr("sensor_dim"))
         if len(dims) != 1:
             raise ValueError(f"env: sub-environments disagree on sensor_dim: {sorted(dims)}")
         return int(dims.pop())
 
     def _decisions_per_trial(self) -> int | None:
+        """T: 1 for one draw per trial; else the environment's ``decisions_per_trial`` attribute, if declared."""
         if self.resample == "trial":
             return 1
-        if self.env is None:
+        if self.env is None or not self.env.has_attr("decisions_per_trial"):
             return None
-        try:
-            return int(self.env.get_attr("decisions_per_trial")[0])
-        except AttributeError:
-            return None
+        return int(self.env.get_attr("decisions_per_trial")[0])
 
     def _check_trial_count(self) -> None:
         if self.estimator in SENSOR_METHODS and not self.sensor_dim:
