@@ -3,7 +3,7 @@
 :class:`BatchedRolloutVecEnv` behaves exactly like SB3's ``DummyVecEnv`` over the same environments and seeds
 (same observations, rewards, dones, infos, auto-reset with ``terminal_observation``), because it *is* a
 ``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (in
-chunks on ``nthread`` worker threads, without the GIL) and hands each environment its result; the ordinary
+chunks on ``nthread`` threads, without the GIL) and hands each environment its result; the ordinary
 per-environment ``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The
 sub-environments must be (wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of
 equal sizes.
@@ -13,8 +13,9 @@ Use it wherever SB3 takes a ``VecEnv``, e.g.
 """
 
 import copy
+import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import gymnasium as gym
@@ -46,14 +47,15 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 class BatchedRolloutVecEnv(DummyVecEnv):
     """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
 
-    With ``nthread`` > 1 the sub-environments are split into ``2 nthread`` contiguous chunks, each rolled out in
-    one ``mujoco.rollout`` call by a pool of ``nthread`` worker threads (the GIL is released in C). Meanwhile the
-    calling thread plans the next chunks and reads out the finished ones as they complete, so the Python work
-    overlaps the physics. The environments are independent, so the order in which chunks finish does not change
-    any result.
+    With ``nthread`` = k > 1 the sub-environments are split into k contiguous chunks. The calling thread plans
+    them one after the other and hands each but the last to one of k - 1 worker threads, which rolls its chunk
+    out in one ``mujoco.rollout`` call (C, without the GIL) and then reads it out (precompute, the environments'
+    own ``step`` and auto-reset); the calling thread does the same with the last chunk and then waits for the
+    workers. So at any time at most k threads are busy and the Python work of one chunk overlaps the physics of
+    the others. The environments are independent, so which thread steps which of them changes no result.
 
     :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
-    :param nthread: rollout threads (0 or 1: one rollout call on the calling thread).
+    :param nthread: threads (0 or 1: one rollout call on the calling thread).
     """
 
     def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1) -> None:
@@ -63,35 +65,42 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             if not isinstance(task, SegmentMujocoEnv):
                 raise TypeError(f"{type(task).__name__} is not a SegmentMujocoEnv")
         self.nthread = int(nthread)
-        n_chunks = 1 if self.nthread <= 1 else min(2 * self.nthread, self.num_envs)
+        n_chunks = max(1, min(self.nthread, self.num_envs))
         self._chunks = [list(c) for c in np.array_split(np.arange(self.num_envs), n_chunks)]
         self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in self._chunks]
-        self._executor = ThreadPoolExecutor(max_workers=self.nthread) if n_chunks > 1 else None
+        self._executor = ThreadPoolExecutor(max_workers=n_chunks - 1) if n_chunks > 1 else None
 
     def step_wait(self) -> VecEnvStepReturn:
         """Plan all segments, roll them out in batches, then step each environment on its own result."""
-        running = {}
-        for chunk, runner in zip(self._chunks, self._runners, strict=True):
-            tasks = [self.tasks[i] for i in chunk]
-            plans = _prepare(tasks, [self.actions[i] for i in chunk])
-            args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
-            if self._executor is None:
-                self._finish_chunk(chunk, tasks, plans, *runner.run(*args))
-            else:
-                running[self._executor.submit(runner.run, *args)] = (chunk, tasks, plans)
-        for future in as_completed(running):
-            self._finish_chunk(*running[future], *future.result())
+        futures = []
+        for chunk, runner in zip(self._chunks[:-1], self._runners[:-1], strict=True):
+            started = threading.Event()
+            plan = self._plan_chunk(chunk)
+            futures.append(self._executor.submit(self._run_chunk, chunk, plan, runner, started))
+            # once the worker runs it holds the GIL only until it enters C
+            started.wait()
+        self._run_chunk(self._chunks[-1], self._plan_chunk(self._chunks[-1]), self._runners[-1])
+        for future in futures:
+            future.result()
         infos = [_copy_info(info) for info in self.buf_infos]
         return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
-    def _finish_chunk(
-        self, chunk: list[int], tasks: list[SegmentMujocoEnv], plans: list, states: np.ndarray, sensordata: np.ndarray
-    ) -> None:
+    def _plan_chunk(self, chunk: list[int]) -> tuple[list[SegmentMujocoEnv], list, tuple]:
+        tasks = [self.tasks[i] for i in chunk]
+        plans = _prepare(tasks, [self.actions[i] for i in chunk])
+        args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
+        return tasks, plans, args
+
+    def _run_chunk(self, chunk: list[int], plan: tuple, runner: BatchRollout, started: threading.Event | None = None) -> None:
+        if started is not None:
+            started.set()
+        tasks, plans, args = plan
+        states, sensordata = runner.run(*args)
         task_class = type(tasks[0])
         if all(type(task) is task_class for task in tasks):
             task_class.precompute_segments(tasks, states, sensordata)
-        for task, plan, s, sd in zip(tasks, plans, states, sensordata, strict=True):
-            n = len(plan[1])
+        for task, p, s, sd in zip(tasks, plans, states, sensordata, strict=True):
+            n = len(p[1])
             task.provide_rollout(s[:n], sd[:n])
         # DummyVecEnv.step_wait for these environments (the infos are copied by the caller)
         for env_idx in chunk:
