@@ -16,11 +16,13 @@ Python before (plan) and after (read out). A subclass implements
   VecEnv (defaults: one by one / nothing); they must give bit-identical results to the one-by-one path.
 
 ``step`` is then plan -> one rollout -> finish. :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv` runs
-the same plan and finish for every sub-environment around ONE batched rollout; it hands each environment its
-slice through :meth:`prepare_segment` / :meth:`provide_rollout`, and the environment's own ``step`` (called
-through any wrappers, e.g. ``Monitor``) uses it if it receives the action it was prepared with. If a wrapper
-changed the action, the random generator is rewound and the segment re-planned and simulated alone, so the
-result is always what the unbatched environment would produce.
+the same plan and finish for every sub-environment around batched rollouts (one per thread); it hands each
+environment its slice through :meth:`prepare_segment` / :meth:`provide_rollout`, and the environment's own
+``step`` (called through any wrappers, e.g. ``Monitor``) uses it if it receives the action it was prepared with.
+If a wrapper changed the action, the random generator is rewound and the segment re-planned and simulated alone,
+so the result is always what the unbatched environment would produce. With several threads, different
+environments may be stepped on different threads (never one environment on two), so instances must not share
+mutable state.
 """
 
 import os
