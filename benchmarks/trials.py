@@ -13,7 +13,10 @@ For each dart variant this measures, in one process:
 
 Times are the best of several interleaved repetitions (robust when the machine is shared; the thread speed-ups
 need two idle cores to show).
-Usage: ``python benchmarks/trials.py [--reps N]``.
+For each quadruped variant it measures the wall time per 3-s trial of the environment against raw ``mj_step``
+replaying the same controls (target <= 30 ms per trial and ratio <= 1.3), and the batched VecEnv's time per
+trial on 1 and 2 threads (``envs.quadruped.timing``).
+Usage: ``python benchmarks/trials.py [--reps N] [--skip-quadruped]``.
 """
 
 import argparse
@@ -91,6 +94,7 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=50, help="interleaved repetitions per measurement")
+    parser.add_argument("--skip-quadruped", action="store_true", help="only the dart tasks")
     args = parser.parse_args()
     print(f"{N_TRIALS} trials per batch, best of {args.reps} repetitions, times in ms")
     print(
@@ -112,6 +116,27 @@ def main() -> None:
         "ratio = batched / mj_step (target <= 1.3), ratio/C = batched / rollout; dummy: DummyVecEnv.step;\n"
         "speed-ups: 1 vs 2 threads, for the whole step (nthread=2: two chunks, each rolled out and read out by its own\n"
         "thread) and for the rollout alone (MuJoCo's thread pool); target >= 1.8."
+    )
+
+    if not args.skip_quadruped:
+        benchmark_quadruped()
+
+
+def benchmark_quadruped(n_trials: int = 16) -> None:
+    from envs.quadruped.timing import time_batched_trials, time_trials
+
+    print(f"\nQuadruped: ms per 3-s trial (best of 3 rounds of {n_trials} trials)")
+    print(f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'batched 2t':>12}{'speed-up':>10}")
+    for variant in range(4):
+        single = min((time_trials(variant, n_trials) for _ in range(3)), key=lambda t: t["env_ms"])
+        batched = {n: min(time_batched_trials(variant, n_envs=8, n_trials=2, nthread=n) for _ in range(3)) for n in (1, 2)}
+        print(
+            f"{f'Quadruped{variant}-v0':<15}{single['env_ms']:>8.2f}{single['mj_step_ms']:>9.2f}{single['ratio']:>7.2f}"
+            f"{batched[1]:>9.2f}{batched[2]:>12.2f}{batched[1] / batched[2]:>10.2f}"
+        )
+    print(
+        "env: reset + steps of one QuadrupedEnv; mj_step: raw replay of the same controls; ratio = env / mj_step\n"
+        "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv over 8 trials, 1 and 2 threads."
     )
 
 
