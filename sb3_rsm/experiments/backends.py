@@ -109,35 +109,47 @@ def _format(exc: BaseException) -> str:
     return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
 
 
+def _drain(pool: ProcessPoolExecutor, jobs: deque[Job], attempts: _Attempts, workers: int, execute: Callable) -> bool:
+    """Keep ``pool`` busy until ``jobs`` is empty; returns whether the pool broke (a worker died)."""
+    in_flight: dict[Future[dict[str, Any]], Job] = {}
+    broken = False
+    while (jobs or in_flight) and not broken:
+        while jobs and len(in_flight) < workers * _IN_FLIGHT_PER_WORKER:
+            job = jobs.popleft()
+            try:
+                in_flight[pool.submit(execute, job)] = job
+            except BrokenProcessPool:  # the pool died since the last wait: not this job's fault
+                jobs.appendleft(job)
+                broken = True
+                break
+        if not in_flight:
+            break
+        done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+        for future in done:
+            job = in_flight.pop(future)
+            try:
+                result = future.result()
+            except BrokenProcessPool as exc:
+                broken = True
+                if attempts.failure(job, f"worker process died: {exc!r}"):
+                    jobs.append(job)
+            except Exception as exc:  # the job's own error: retry once
+                if attempts.failure(job, _format(exc)):
+                    jobs.append(job)
+            else:
+                attempts.success(job, result)
+    for job in in_flight.values():  # only left over when the pool broke: they died with it
+        if attempts.failure(job, "worker process died (pool broken)"):
+            jobs.append(job)
+    return broken
+
+
 def _run_local(jobs: deque[Job], attempts: _Attempts, workers: int, execute: Callable[[Job], dict[str, Any]]) -> None:
     _warm_up()
-    while jobs:
-        broken = False
+    while jobs:  # a new pool after each break
         with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker) as pool:
-            in_flight: dict[Future[dict[str, Any]], Job] = {}
             try:
-                while (jobs or in_flight) and not broken:
-                    while jobs and len(in_flight) < workers * _IN_FLIGHT_PER_WORKER:
-                        job = jobs.popleft()
-                        in_flight[pool.submit(execute, job)] = job
-                    done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-                    for future in done:
-                        job = in_flight.pop(future)
-                        try:
-                            result = future.result()
-                        except BrokenProcessPool as exc:
-                            broken = True
-                            if attempts.failure(job, f"worker process died: {exc!r}"):
-                                jobs.append(job)
-                        except Exception as exc:  # the job's own error: retry once
-                            if attempts.failure(job, _format(exc)):
-                                jobs.append(job)
-                        else:
-                            attempts.success(job, result)
-                if broken:  # the jobs still in flight died with the pool
-                    for job in in_flight.values():
-                        if attempts.failure(job, "worker process died (pool broken)"):
-                            jobs.append(job)
+                _drain(pool, jobs, attempts, workers, execute)
             except BaseException:  # KeyboardInterrupt: keep what is written, drop what is in flight
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime
 import resource
 import sys
 import time
@@ -20,7 +21,7 @@ from sb3_rsm.experiments.plots import plot_experiment
 from sb3_rsm.experiments.registry import PROFILES, Cell, Experiment, Profile
 from sb3_rsm.experiments.report import ReportInputs, write_report
 from sb3_rsm.experiments.runner import make_env
-from sb3_rsm.experiments.storage import ResultStore
+from sb3_rsm.experiments.storage import ResultStore, read_json
 from sb3_rsm.experiments.sweep import SweepPlan, plan_sweep
 
 __all__ = ["Outcome", "reproduce"]
@@ -134,12 +135,23 @@ def reproduce(
     full = plan_sweep(experiments, PROFILES["full"], seed=seed, gradient=gradient, unavailable=plan.unavailable)
     cost = project_cost(full, stats, store, per_batch)
     own, children = _peak_memory_mb()
-    elapsed = time.perf_counter() - start
-    run_info = {
-        "this invocation": f"{elapsed:.0f} s wall, {summary.succeeded} jobs run, {summary.skipped} already on disk, "
-        f"backend {backend} with {workers} workers",
-        "peak memory": f"{own:.0f} MB (main process), {children:.0f} MB (largest worker)",
-    }
+    # every invocation is logged, so a --report-only pass does not hide what the sweep itself cost
+    history = read_json(out / "sweeps.json") or []
+    history.append(
+        {
+            "date": datetime.datetime.now().isoformat(timespec="seconds"),
+            "profile": profile.name,
+            "figures": [e.figure for e in experiments],
+            "backend": backend if run else "report only",
+            "workers": workers,
+            "jobs_run": summary.succeeded,
+            "jobs_skipped": summary.skipped,
+            "failed": len(summary.failed),
+            "wall_seconds": round(time.perf_counter() - start, 1),
+            "peak_memory_mb": [round(own), round(children)],
+        }
+    )
+    store.write("sweeps.json", history)
     report = write_report(
         ReportInputs(
             plan=plan,
@@ -152,11 +164,11 @@ def reproduce(
             failures=list(store.failures()),
             cost=cost,
             workers=workers,
-            run_info=run_info,
+            sweeps=history,
         ),
         out / "report.md",
     )
-    store.write("timing.json", {"seconds": elapsed, "peak_memory_mb": [own, children], "projected": cost.__dict__})
+    elapsed = time.perf_counter() - start
     log(
         f"full profile projected: {cost.total_cpu_seconds / 3600:.2f} CPU-h "
         f"(~{cost.wall_hours(workers):.2f} h on {workers} workers), remaining {cost.remaining_cpu_seconds / 3600:.2f} CPU-h"

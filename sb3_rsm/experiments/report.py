@@ -44,7 +44,7 @@ class ReportInputs:
     failures: list[dict[str, Any]]
     cost: CostEstimate | None
     workers: int
-    run_info: dict[str, str] = field(default_factory=dict)
+    sweeps: list[dict[str, Any]] = field(default_factory=list)
 
 
 def _fmt(x: float, digits: int = 4) -> str:
@@ -62,7 +62,7 @@ def _ci(stats: CellStats, which: str) -> str:
     return f"{_fmt(e.mean)} ± {_fmt(e.half_width, 2)}"
 
 
-def _table(header: list[str], rows: Iterable[list[str]]) -> list[str]:
+def _table(header: list[str], rows: Iterable[list[Any]]) -> list[str]:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c).replace("|", "/") for c in row) + " |" for row in rows]
     return lines
@@ -199,8 +199,6 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
         + ", ".join(f"{k} {v}" for k, v in plan.profile.runs.items())
         + f"; run r uses seed {plan.seed} + r for every estimator (paired runs).",
     ]
-    if inputs.run_info:
-        lines += ["", *[f"- {k}: {v}" for k, v in inputs.run_info.items()]]
     lines += [
         "",
         "**How claims are judged.** Each comparison uses the paired per-run difference of the area under the "
@@ -288,7 +286,20 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
         ["task", "estimator", "algo", "source", "learning_rate", "exploration_std", "step_rule", "options", "notes"],
         _config_rows(plan),
     )
-    lines += ["", "## Failures and unavailable tasks", ""]
+    lines += ["", "## Failures, unavailable tasks, incomplete curves", ""]
+    incomplete = [
+        (cell, s.n_runs, plan.runs(cell))
+        for cell, s in inputs.stats.items()
+        if plan.is_available(cell.task) and s.n_runs < plan.runs(cell)
+    ]
+    if incomplete:
+        lines += [
+            f"{len(incomplete)} curves have fewer runs on disk than the profile asks for (not run yet, interrupted, "
+            "failed, or their hyperparameters changed since: results are kept per hyperparameter set):",
+            "",
+            *_table(["task", "estimator", "runs", "of"], ([c.task.label, c.estimator, n, m] for c, n, m in incomplete)),
+            "",
+        ]
     if plan.unavailable:
         lines += _table(["task", "why"], ([k, v] for k, v in plan.unavailable.items()))
         lines += [""]
@@ -298,10 +309,30 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
             ["job", "attempts", "last error"],
             ([f["key"], str(f["attempts"]), f["error"].strip().splitlines()[-1][:200]] for f in inputs.failures),
         )
-    elif not plan.unavailable:
+    elif not plan.unavailable and not incomplete:
         lines += ["None."]
     lines += ["", "## Cost", ""]
     lines += _cost_lines(inputs)
+    if inputs.sweeps:
+        lines += ["", "Invocations on this folder (peak resident memory: main process / largest child):", ""]
+        lines += _table(
+            ["date", "profile", "figures", "backend", "workers", "jobs run", "already done", "failed", "wall", "peak memory"],
+            (
+                [
+                    s["date"],
+                    s["profile"],
+                    " ".join(s["figures"]),
+                    s["backend"],
+                    s["workers"],
+                    s["jobs_run"],
+                    s["jobs_skipped"],
+                    s["failed"],
+                    f"{s['wall_seconds'] / 60:.1f} min",
+                    f"{s['peak_memory_mb'][0]} / {s['peak_memory_mb'][1]} MB",
+                ]
+                for s in inputs.sweeps[-20:]
+            ),
+        )
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
     return path
