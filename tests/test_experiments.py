@@ -11,7 +11,8 @@ import pytest
 from sb3_rsm.experiments.backends import run_jobs
 from sb3_rsm.experiments.cli import main
 from sb3_rsm.experiments.pipeline import reproduce
-from sb3_rsm.experiments.registry import PROFILES, experiments_for
+from sb3_rsm.experiments import sweep
+from sb3_rsm.experiments.registry import PROFILES, Task, experiments_for
 from sb3_rsm.experiments.storage import ResultStore, read_json, write_json_atomic
 from sb3_rsm.experiments.sweep import plan_sweep
 
@@ -147,11 +148,19 @@ def test_atomic_write_replaces_whole_files(tmp_path):
     assert read_json(path) is None and read_json(tmp_path / "missing.json") is None
 
 
-def test_unavailable_tasks_are_reported_not_run(tmp_path):
+def test_unavailable_tasks_are_reported_not_run(tmp_path, monkeypatch):
     why = {"Dart1-v0": "ImportError: not finished yet"}
     plan = plan_sweep(experiments_for(["5.7"]), TINY, gradient=True, unavailable=why)
     assert all(job.env_id != "Dart1-v0" for job in plan.all_jobs())
     assert any(job.env_id == "Dart2-v0" for job in plan.run_jobs())
+    assert "NoSuchTask-v0" in sweep.check_available([Task("NoSuchTask-v0", "nosuch", "dart")])
+    # the whole pipeline with both dart tasks missing: nothing runs, the report says why
+    monkeypatch.setattr(sweep, "check_available", lambda tasks: {**why, "Dart2-v0": "ImportError: also not yet"})
+    outcome = reproduce(experiments_for(["5.7"]), TINY, tmp_path, gradient=False, progress=False, log=_quiet)
+    report = outcome.report.read_text()
+    assert outcome.summary.submitted == 0
+    assert "not run (dart1, dart2 unavailable)" in report and "ImportError: not finished yet" in report
+    assert (tmp_path / "fig5_7.png").exists()
 
 
 def test_ray_backend_local_runtime(tmp_path):

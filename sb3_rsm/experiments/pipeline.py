@@ -101,8 +101,8 @@ def reproduce(
     out = Path(out)
     store = ResultStore(out)
     plan = plan_sweep(experiments, profile, seed=seed, gradient=gradient)
-    for key, why in plan.unavailable.items():
-        log(f"unavailable: {key}: {why}")
+    for key, why in {**plan.unavailable, **plan.config_errors}.items():
+        log(f"not run: {key}: {why}")
     for cp in plan.cells.values():
         store.write(f"runs/{cp.cell_id}/cell.json", cp.manifest())
     jobs = plan.all_jobs()
@@ -125,7 +125,7 @@ def reproduce(
             targets[cell] = 2.0 * optima[cell]  # E[d^2] within twice the optimum
         elif cell.task.target is not None:
             targets[cell] = cell.task.target
-    unavailable_labels = {c.task.label for c in plan.cells if not plan.is_available(c.task)}
+    unavailable_labels = {p.task.label for e in plan.experiments for p in e.panels if not plan.is_available(p.task)}
     figures = {
         e.figure: plot_experiment(e, stats, out / f"{e.slug}.png", optima, unavailable_labels) for e in plan.experiments
     }

@@ -301,7 +301,10 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
             "",
         ]
     if plan.unavailable:
-        lines += _table(["task", "why"], ([k, v] for k, v in plan.unavailable.items()))
+        lines += _table(["unavailable task", "why"], ([k, v] for k, v in plan.unavailable.items()))
+        lines += [""]
+    if plan.config_errors:
+        lines += _table(["curve not run", "configuration error"], ([k, v] for k, v in plan.config_errors.items()))
         lines += [""]
     if inputs.failures:
         lines += ["Jobs that failed twice (rerun the command to retry them):", ""]
@@ -309,7 +312,7 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
             ["job", "attempts", "last error"],
             ([f["key"], str(f["attempts"]), f["error"].strip().splitlines()[-1][:200]] for f in inputs.failures),
         )
-    elif not plan.unavailable and not incomplete:
+    elif not plan.unavailable and not incomplete and not plan.config_errors:
         lines += ["None."]
     lines += ["", "## Cost", ""]
     lines += _cost_lines(inputs)

@@ -59,6 +59,7 @@ class SweepPlan:
     :param unavailable: task key -> why its environment does not build
     :param gradient_jobs: the gradient-quality jobs
     :param seed: seed of run 0 (run r uses seed + r)
+    :param config_errors: "task / estimator" -> why its hyperparameters could not be resolved (not run)
     """
 
     profile: Profile
@@ -68,6 +69,7 @@ class SweepPlan:
     unavailable: dict[str, str]
     gradient_jobs: list[GradientJob] = field(default_factory=list)
     seed: int = 0
+    config_errors: dict[str, str] = field(default_factory=dict)
 
     def runs(self, cell: Cell) -> int:
         return self.profile.runs[cell.task.family]
@@ -114,6 +116,8 @@ def _gradient_jobs(cells: dict[Cell, CellPlan], profile: Profile, unavailable: d
     jobs = []
     for (task, protocol), task_cells in by_task.items():
         if task_key(task) in unavailable:
+            continue
+        if Cell(task, protocol, "baseline") not in cells:
             continue
         baseline = cells[Cell(task, protocol, "baseline")].config
         initial = np.asarray(baseline.kwargs["policy_kwargs"]["initial_mean"], dtype=float)
@@ -170,6 +174,14 @@ def plan_sweep(
     cells = _cells_needed(experiments, claims)
     if unavailable is None:
         unavailable = check_available([c.task for c in cells])
-    plans = {cell: plan_cell(cell, profile, config_dir) for cell in cells}
+    plans: dict[Cell, CellPlan] = {}
+    errors: dict[str, str] = {}
+    for cell in cells:
+        if task_key(cell.task) in unavailable:
+            continue  # its defaults may need the very module that does not import
+        try:
+            plans[cell] = plan_cell(cell, profile, config_dir)
+        except Exception as exc:  # a broken config entry: report it, run the rest
+            errors[f"{cell.task.label} / {cell.estimator}"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
     jobs = _gradient_jobs(plans, profile, unavailable, seed) if gradient else []
-    return SweepPlan(profile, experiments, claims, plans, unavailable, jobs, seed)
+    return SweepPlan(profile, experiments, claims, plans, unavailable, jobs, seed, errors)
