@@ -185,3 +185,14 @@ def test_subproc_env_without_sensor_attributes():
     model.learn(400)
     env.close()
     assert model.num_timesteps == 400
+
+
+def test_training_never_writes_into_the_callers_arrays():
+    """The initial mean is copied: a float64 array passed in must come back untouched after training."""
+    initial = np.array([35.0, 90.0])
+    std = np.array([1.0, 2.0])
+    model = RSM("ConstantPolicy", "Cannon0-v0", n_trials=5, exploration_std=std, policy_kwargs=dict(initial_mean=initial))
+    model.learn(25)
+    assert not np.array_equal(model.policy.mean, [35.0, 90.0])
+    np.testing.assert_array_equal(initial, [35.0, 90.0])
+    np.testing.assert_array_equal(std, [1.0, 2.0])

@@ -149,8 +149,13 @@ class EpisodicPolicy(BasePolicy):
         return nn.utils.parameters_to_vector(self.controller.parameters()).detach().cpu().numpy().copy()
 
     def set_mean(self, theta: np.ndarray) -> None:
-        vector = th.as_tensor(np.asarray(theta, dtype=np.float64), device=self.device)
-        nn.utils.vector_to_parameters(vector, self.controller.parameters())
+        """Copy ``theta`` into the controller's parameters (never sharing the caller's memory)."""
+        vector = th.tensor(np.asarray(theta, dtype=np.float64).reshape(-1), device=self.device)
+        with th.no_grad():
+            start = 0
+            for param in self.controller.parameters():
+                param.copy_(vector[start : start + param.numel()].view_as(param))
+                start += param.numel()
 
     @property
     def exploration_std(self) -> np.ndarray:
