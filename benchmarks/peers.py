@@ -1,0 +1,563 @@
+"""sb3-rsm against peers (sb3-contrib ARS, pycma CMA-ES, SB3 PPO) at equal trial budgets.
+
+One trial = one episode, and every method gets the thesis protocol's trial budget on each task (cannon 150 =
+5 x 30, dart 360 = 12 x 30, quadruped 600 = 30 x 20, Swimmer-v5 500 = the zoo config's 5e5 steps).
+
+Scores. A policy's score is the score of its MEAN (no exploration): on the cannon the exact expected score under
+the environment's noise only, ``expected_score(theta, total_noise_cov(variant, 0))`` (the zoo configs' own
+objective includes the exploration noise, which differs between methods, so it is left out for everyone); on
+noise-free tasks one episode; on noisy tasks (Dart1/2, Quadruped2) the mean of 20 episodes with seeds
+10_000..10_019; on Swimmer-v5 (random initial state) 5 episodes with seeds 10_000..10_004. The current policy
+mean is snapshotted after every update of every method and evaluated on a common grid of trial counts (21
+points, 0..budget): the point at t trials is the latest mean whose update used <= t trials.
+
+Parameterisation. On the open-loop tasks every method searches the same vector, the action plan theta, in units
+of the task's exploration standard deviation s (the zoo config's ``exploration_std``): the peers act in
+z = theta / s through :class:`ScaledPlanEnv`, whose observation is the constant [1.0] (the tasks' own
+observations carry no information for an open-loop plan, and on Quadruped2 they are noisy) and whose action z is
+executed as theta = s * z (the action box is scaled alike, so clipping is unchanged). Hence
+
+* ARS: ``ARS("LinearPolicy", ...)`` (no bias) on the constant observation: action = W[:, 0] = z, exactly the plan;
+  ``zero_policy=False`` and W set to the zoo config's ``initial_mean / s`` before learning; ``n_delta = n // 2``
+  directions (n = the thesis's trials per step), ``n_top = n_delta``, 2 n_delta trials per update, no other
+  episodes. ``delta_std`` (in units of s, 1 = the task's exploration std) and ``learning_rate`` are tuned on a
+  small grid; the best grid point (by mean final score, on the same seeds) is reported, which favours ARS.
+* CMA-ES: pycma over theta with ``x0 = initial_mean``, ``CMA_stds = s`` and ``sigma0`` from a grid {1, 3},
+  default population; every candidate is one trial; the reported policy is ``xmean``.
+* PPO: ``PPO("MlpPolicy", ...)`` on one-step episodes of :class:`ScaledPlanEnv`; ``n_steps = batch_size = n``,
+  5 epochs, the action net's weight zeroed and its bias set to ``initial_mean / s`` and ``log_std = 0`` (so the
+  Gaussian starts at the initial plan with the task's exploration std); the learning rate from a grid. The
+  current policy is PPO's deterministic action.
+* sb3-rsm: all three ``zoo_configs/<algo>.yml`` entries (reinforce, rsm, natural_pg) as configured; the best of
+  the three per task is marked, all three are listed.
+
+Swimmer-v5: linear policies u = W obs without bias for sb3-rsm (its zoo config), ARS (rl-zoo3's Swimmer
+settings: n_delta = n_top = 1, learning_rate 0.02, delta_std 0.01, plus a small grid) and CMA-ES over the 16
+weights (x0 = 0, sigma0 from a grid). PPO is omitted there (its zoo run is 1e6 steps of an MLP, not a linear
+policy, and would dominate the benchmark's wall time).
+
+Usage::
+
+    python benchmarks/peers.py --quick                       # cannon + Dart0, 3 seeds, a few minutes
+    python benchmarks/peers.py --seeds 5 --workers 2         # the seven open-loop tasks
+    python benchmarks/peers.py --tasks Swimmer-v5 --seeds 3  # the linear-policy task (slow)
+
+Writes OUT/peers.md (the tables), OUT/peers_<task>.png (curves with 95 % bands) and OUT/peers_raw.json
+(every run's curve); OUT defaults to $SB3_RSM_PEERS or /tmp/sb3_rsm_peers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+OPEN_LOOP_TASKS = (
+    "Cannon0-v0",
+    "Cannon1-v0",
+    "Dart0-v0",
+    "Dart1-v0",
+    "Dart2-v0",
+    "Quadruped0-v0",
+    "Quadruped2-v0",
+)
+ALL_TASKS = (*OPEN_LOOP_TASKS, "Swimmer-v5")
+QUICK_TASKS = ("Cannon0-v0", "Cannon1-v0", "Dart0-v0")
+NOISY = {"Dart1-v0", "Dart2-v0", "Quadruped2-v0"}
+RSM_ALGOS = ("reinforce", "rsm", "natural_pg")
+N_GRID = 20  # grid intervals: 21 evaluation points
+EVAL_SEED = 10_000
+FRACTIONS = (0.25, 0.5, 1.0)
+
+# peers' hyperparameter grids (open-loop tasks: in units of the task's exploration std)
+ARS_GRID = [dict(learning_rate=lr, delta_std=ds) for lr in (0.3, 1.0, 3.0) for ds in (1.0, 2.0)]
+CMA_GRID = [dict(sigma0=s) for s in (1.0, 3.0)]
+PPO_GRID = [dict(learning_rate=lr) for lr in (0.01, 0.03, 0.1)]
+SWIMMER_ARS_GRID = [dict(learning_rate=0.02, delta_std=0.01), dict(learning_rate=0.02, delta_std=0.05)]
+SWIMMER_CMA_GRID = [dict(sigma0=0.1), dict(sigma0=0.3)]
+SWIMMER_EVAL_EPISODES = 5
+
+
+def default_out() -> Path:
+    return Path(os.environ.get("SB3_RSM_PEERS", "/tmp/sb3_rsm_peers"))
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Task set-up: configs, budgets, evaluation
+# ---------------------------------------------------------------------------------------------------------------------
+def zoo_config(algo: str, env_id: str) -> dict[str, Any]:
+    import yaml
+
+    from sb3_rsm.zoo import config_file
+
+    with open(config_file(algo)) as f:
+        return dict(yaml.safe_load(f)[env_id])
+
+
+def steps_per_trial(env_id: str) -> int:
+    return 1000 if env_id.startswith("Swimmer") else 1
+
+
+def budget(env_id: str) -> int:
+    """Trials per run: the zoo config's n_timesteps in episodes (the same for the three algorithms' files)."""
+    return int(float(zoo_config("natural_pg", env_id)["n_timesteps"])) // steps_per_trial(env_id)
+
+
+def task_info(env_id: str) -> dict[str, Any]:
+    """Initial plan, exploration std and trials per step n of an open-loop task (from the natural_pg config)."""
+    cfg = zoo_config("natural_pg", env_id)
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    env = gym.make(env_id)
+    d = int(np.prod(env.action_space.shape))
+    std = np.broadcast_to(np.asarray(cfg["exploration_std"], dtype=np.float64), (d,)).copy()
+    init = np.asarray(cfg.get("policy_kwargs", {}).get("initial_mean", np.zeros(d)), dtype=np.float64)
+    env.close()
+    return dict(std=std, initial=init, n=int(cfg["n_trials"]), d=d)
+
+
+class Evaluator:
+    """Score of a policy mean: exact on the cannon, else the mean over fixed-seed episodes."""
+
+    def __init__(self, env_id: str):
+        import gymnasium as gym
+
+        import envs  # noqa: F401
+
+        self.env_id = env_id
+        self.linear = env_id.startswith("Swimmer")
+        if env_id.startswith("Cannon"):
+            from envs.cannon import expected_score, total_noise_cov
+
+            variant = int(env_id[6])
+            cov = total_noise_cov(variant, np.zeros((2, 2)))  # the environment's noise only
+            self.exact = lambda theta: float(expected_score(np.asarray(theta, dtype=np.float64), cov))
+            return
+        self.exact = None
+        self.env = gym.make(env_id)
+        self.n_episodes = SWIMMER_EVAL_EPISODES if self.linear else (20 if env_id in NOISY else 1)
+
+    def __call__(self, theta: np.ndarray) -> float:
+        if self.exact is not None:
+            return self.exact(theta)
+        low, high = self.env.action_space.low, self.env.action_space.high
+        scores = []
+        for i in range(self.n_episodes):
+            obs, _ = self.env.reset(seed=EVAL_SEED + i)
+            total, done = 0.0, False
+            while not done:
+                if self.linear:
+                    act = np.asarray(theta).reshape(-1, obs.shape[0]) @ obs
+                else:
+                    act = theta
+                obs, r, term, trunc, _ = self.env.step(np.clip(act, low, high).astype(np.float32))
+                total += float(r)
+                done = term or trunc
+            scores.append(total)
+        return float(np.mean(scores))
+
+
+def scaled_plan_env(env_id: str, std: np.ndarray):
+    """The task with a constant observation [1.0] and actions z executed as theta = std * z."""
+    import gymnasium as gym
+    from gymnasium import spaces
+
+    import envs  # noqa: F401
+
+    class ScaledPlanEnv(gym.Wrapper):
+        def __init__(self, env: gym.Env):
+            super().__init__(env)
+            self.observation_space = spaces.Box(0.0, 2.0, (1,), np.float32)
+            box = env.action_space
+            self.action_space = spaces.Box((box.low / std).astype(np.float32), (box.high / std).astype(np.float32))
+
+        def reset(self, **kwargs):
+            _, info = self.env.reset(**kwargs)
+            return np.ones(1, np.float32), info
+
+        def step(self, action):
+            theta = np.asarray(action, dtype=np.float64) * std
+            _, r, term, trunc, info = self.env.step(theta.astype(np.float32))
+            return np.ones(1, np.float32), r, term, trunc, info
+
+    return ScaledPlanEnv(gym.make(env_id))
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# One run: (task, method, config, seed) -> snapshots of the policy mean -> curve on the grid
+# ---------------------------------------------------------------------------------------------------------------------
+@dataclass
+class Job:
+    task: str
+    method: str  # "rsm:<algo>", "ars", "cma", "ppo"
+    config: dict[str, Any] = field(default_factory=dict)
+    seed: int = 0
+    budget: int | None = None  # override (tests)
+
+    @property
+    def label(self) -> str:
+        if not self.config:
+            return self.method
+        return self.method + "(" + ", ".join(f"{k}={v:g}" for k, v in self.config.items()) + ")"
+
+
+def _snapshot_callback(snaps: list, get_mean, per_trial: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Snap(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            snaps.append((self.model.num_timesteps // per_trial, get_mean(self.model)))
+
+        def _on_step(self) -> bool:
+            return True
+
+    return Snap()
+
+
+def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+    from sb3_rsm import ALGOS
+    from sb3_rsm.zoo import learning_rate_from_config
+
+    algo = job.method.split(":", 1)[1]
+    cfg = zoo_config(algo, job.task)
+    for key in ("n_timesteps", "normalize", "frame_stack"):
+        cfg.pop(key, None)
+    policy = cfg.pop("policy")
+    n_envs = int(cfg.pop("n_envs", 1))
+    cfg["learning_rate"] = learning_rate_from_config(cfg.get("learning_rate", 1.0))
+    env = make_vec_env(job.task, n_envs=n_envs, seed=job.seed)
+    model = ALGOS[algo](policy, env, seed=job.seed, verbose=0, **cfg)
+    per = steps_per_trial(job.task)
+    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, lambda m: m.policy.mean, per))
+    snaps.append((model.num_timesteps // per, model.policy.mean))
+    env.close()
+
+
+def _run_ars(job: Job, n_trials_budget: int, snaps: list) -> None:
+    import torch as th
+    from sb3_contrib import ARS
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401
+
+    per = steps_per_trial(job.task)
+    if job.task.startswith("Swimmer"):
+        env = make_vec_env(job.task, n_envs=1, seed=job.seed)
+        model = ARS("LinearPolicy", env, n_delta=1, n_top=1, seed=job.seed, verbose=0, **job.config)
+        get_mean = lambda m: m.policy.parameters_to_vector().astype(np.float64)  # noqa: E731
+    else:
+        info = task_info(job.task)
+        std = info["std"]
+        env = make_vec_env(lambda: scaled_plan_env(job.task, std), n_envs=1, seed=job.seed)
+        n_delta = max(1, info["n"] // 2)
+        model = ARS("LinearPolicy", env, n_delta=n_delta, n_top=n_delta, zero_policy=False, seed=job.seed, verbose=0, **job.config)
+        z0 = info["initial"] / std
+        model.policy.load_from_vector(z0.astype(np.float32))
+        model.weights = th.as_tensor(z0, dtype=model.weights.dtype, device=model.device)
+        get_mean = lambda m: m.policy.parameters_to_vector().astype(np.float64) * std  # noqa: E731
+    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, per))
+    snaps.append((model.num_timesteps // per, get_mean(model)))
+    env.close()
+
+
+def _run_ppo(job: Job, n_trials_budget: int, snaps: list) -> None:
+    import torch as th
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    info = task_info(job.task)
+    std, n = info["std"], info["n"]
+    env = make_vec_env(lambda: scaled_plan_env(job.task, std), n_envs=1, seed=job.seed)
+    model = PPO("MlpPolicy", env, n_steps=n, batch_size=n, n_epochs=5, gamma=1.0, gae_lambda=1.0, ent_coef=0.0,
+                seed=job.seed, verbose=0, device="cpu", **job.config)
+    with th.no_grad():
+        model.policy.action_net.weight.zero_()
+        model.policy.action_net.bias.copy_(th.as_tensor(info["initial"] / std))
+        model.policy.log_std.zero_()
+    obs = np.ones((1, 1), np.float32)
+
+    def get_mean(m) -> np.ndarray:
+        with th.no_grad():
+            dist = m.policy.get_distribution(th.as_tensor(obs))
+            z = dist.distribution.mean.cpu().numpy()[0].astype(np.float64)
+        box = m.action_space
+        return np.clip(z, box.low, box.high) * std  # PPO clips its actions to the box
+
+    model.learn(n_trials_budget, callback=_snapshot_callback(snaps, get_mean, 1))
+    snaps.append((model.num_timesteps, get_mean(model)))
+    env.close()
+
+
+def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
+    import cma
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    env = gym.make(job.task)
+    low, high = env.action_space.low, env.action_space.high
+    linear = job.task.startswith("Swimmer")
+    if linear:
+        n_obs = env.observation_space.shape[0]
+        x0, stds = np.zeros(n_obs * low.size), None
+    else:
+        info = task_info(job.task)
+        x0, stds = info["initial"], info["std"]
+    opts = {"seed": job.seed + 1, "verbose": -9}
+    if stds is not None:
+        opts["CMA_stds"] = stds
+    es = cma.CMAEvolutionStrategy(x0, job.config["sigma0"], opts)
+    used = 0
+    env.reset(seed=job.seed)
+    snaps.append((0, np.array(es.mean, dtype=np.float64)))
+    while used < n_trials_budget:
+        xs = es.ask()
+        xs = xs[: n_trials_budget - used] if used + len(xs) > n_trials_budget else xs
+        scores = []
+        for x in xs:
+            obs, _ = env.reset()
+            total, done = 0.0, False
+            while not done:
+                act = (x.reshape(low.size, -1) @ obs) if linear else x
+                obs, r, term, trunc, _ = env.step(np.clip(act, low, high).astype(np.float32))
+                total += float(r)
+                done = term or trunc
+            scores.append(total)
+        used += len(xs)
+        if len(xs) < es.popsize:  # the budget ends mid-generation: the mean stays where it is
+            break
+        es.tell(xs, [-s for s in scores])
+        snaps.append((used, np.array(es.mean, dtype=np.float64)))
+    env.close()
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """Run one (task, method, config, seed) and return its curve on the evaluation grid."""
+    import torch as th
+
+    th.set_num_threads(1)
+    warnings.filterwarnings("ignore")
+    start = time.perf_counter()
+    n_budget = job.budget or budget(job.task)
+    snaps: list[tuple[int, np.ndarray]] = []
+    runner = {"ars": _run_ars, "cma": _run_cma, "ppo": _run_ppo}.get(job.method, _run_rsm)
+    error = None
+    try:
+        runner(job, n_budget, snaps)
+    except Exception as exc:  # noqa: BLE001  (reported per run, the benchmark goes on)
+        error = f"{type(exc).__name__}: {exc}"
+    grid = np.unique(np.round(np.linspace(0, n_budget, N_GRID + 1)).astype(int))
+    evaluate = Evaluator(job.task)
+    curve, cache = [], {}
+    for t in grid:
+        eligible = [i for i, (used, _) in enumerate(snaps) if used <= t]
+        if not eligible:
+            curve.append(math.nan)
+            continue
+        i = eligible[-1]
+        if i not in cache:
+            cache[i] = evaluate(snaps[i][1])
+        curve.append(cache[i])
+    return dict(task=job.task, method=job.method, label=job.label, config=job.config, seed=job.seed,
+                trials=grid.tolist(), score=curve, trials_used=int(snaps[-1][0]) if snaps else 0,
+                seconds=time.perf_counter() - start, error=error)
+
+
+# ---------------------------------------------------------------------------------------------------------------------
+# Planning, aggregation, report
+# ---------------------------------------------------------------------------------------------------------------------
+def plan_jobs(tasks: list[str], seeds: int, methods: list[str]) -> list[Job]:
+    jobs = []
+    for task in tasks:
+        swimmer = task.startswith("Swimmer")
+        specs: list[tuple[str, dict]] = []
+        if "rsm" in methods:
+            specs += [(f"rsm:{a}", {}) for a in RSM_ALGOS]
+        if "ars" in methods:
+            specs += [("ars", c) for c in (SWIMMER_ARS_GRID if swimmer else ARS_GRID)]
+        if "cma" in methods:
+            specs += [("cma", c) for c in (SWIMMER_CMA_GRID if swimmer else CMA_GRID)]
+        if "ppo" in methods and not swimmer:
+            specs += [("ppo", c) for c in PPO_GRID]
+        jobs += [Job(task, m, c, s) for m, c in specs for s in range(seeds)]
+    # slow ones first so the pool's tail is short
+    return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
+
+
+def ci95(x: np.ndarray) -> tuple[float, float]:
+    x = np.asarray(x, dtype=np.float64)
+    x = x[np.isfinite(x)]
+    if x.size == 0:
+        return math.nan, math.nan
+    if x.size == 1:
+        return float(x[0]), math.nan
+    from scipy.stats import t
+
+    return float(x.mean()), float(t.ppf(0.975, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+
+
+def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
+    """task -> label -> {method, trials, curves (seeds x grid)}."""
+    out: dict[str, dict[str, dict]] = {}
+    for r in results:
+        g = out.setdefault(r["task"], {}).setdefault(r["label"], dict(method=r["method"], trials=r["trials"], curves=[], errors=[]))
+        g["curves"].append(r["score"])
+        if r["error"]:
+            g["errors"].append(r["error"])
+    for task in out.values():
+        for g in task.values():
+            g["curves"] = np.array(g["curves"], dtype=np.float64)
+    return out
+
+
+def family(method: str) -> str:
+    return "sb3-rsm" if method.startswith("rsm:") else method
+
+
+def select(groups: dict[str, dict]) -> tuple[list[tuple[str, str]], str | None]:
+    """Rows to show: every sb3-rsm algorithm and the best grid point of each peer; and the best sb3-rsm label."""
+    best: dict[str, tuple[float, str]] = {}
+    rows = []
+    for label, g in groups.items():
+        final = float(np.nanmean(g["curves"][:, -1])) if g["curves"].size else -math.inf
+        fam = family(g["method"])
+        if g["method"].startswith("rsm:"):
+            rows.append((fam, label))
+        if fam not in best or final > best[fam][0]:
+            best[fam] = (final, label)
+    rows += [(fam, best[fam][1]) for fam in ("ars", "cma", "ppo") if fam in best]
+    return rows, best.get("sb3-rsm", (None, None))[1]
+
+
+def _fmt(m: float, h: float) -> str:
+    if not math.isfinite(m):
+        return "n/a"
+    return f"{m:.4g} ± {h:.2g}" if math.isfinite(h) else f"{m:.4g}"
+
+
+def task_table(task: str, groups: dict[str, dict]) -> str:
+    rows, best_rsm = select(groups)
+    first = next(iter(groups.values()))
+    trials = np.array(first["trials"])
+    n_budget = int(trials[-1])
+    cols = [int(np.argmin(np.abs(trials - f * n_budget))) for f in FRACTIONS]
+    start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in groups.values()])))
+    best_final = max(float(np.nanmean(groups[label]["curves"][:, -1])) for _, label in rows)
+    target = start + 0.9 * (best_final - start)
+    lines = [
+        f"### {task} (budget {n_budget} trials; start {start:.4g})",
+        "",
+        "| method | " + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
+        + f" | trials to {target:.4g} (median, seeds reaching) | seeds |",
+        "|---|" + "---|" * (len(cols) + 2),
+    ]
+    winner = max(rows, key=lambda r: float(np.nanmean(groups[r[1]]["curves"][:, -1])))[1]
+    for fam, label in rows:
+        g = groups[label]
+        cells = [_fmt(*ci95(g["curves"][:, c])) for c in cols]
+        reach = []
+        for curve in g["curves"]:
+            hit = np.nonzero(np.nan_to_num(curve, nan=-np.inf) >= target)[0]
+            if hit.size:
+                reach.append(trials[hit[0]])
+        reach_txt = f"{int(np.median(reach))} ({len(reach)}/{len(g['curves'])})" if reach else f"- (0/{len(g['curves'])})"
+        name = label if fam != "sb3-rsm" else label.replace("rsm:", "sb3-rsm ")
+        if label == best_rsm:
+            name += " (best sb3-rsm)"
+        if label == winner:
+            name = f"**{name}**"
+        err = f" ({len(g['errors'])} failed)" if g["errors"] else ""
+        lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |")
+    lines.append("")
+    lines.append(f"Winner by mean final score: {winner.replace('rsm:', 'sb3-rsm ')}. Target = start + 90 % of the best "
+                 "final mean's gain; ± = 95 % CI half-width over seeds (t distribution).")
+    return "\n".join(lines)
+
+
+def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows, best_rsm = select(groups)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for fam, label in rows:
+        g = groups[label]
+        trials = np.array(g["trials"])
+        stats = [ci95(g["curves"][:, i]) for i in range(trials.size)]
+        mean = np.array([s[0] for s in stats])
+        half = np.nan_to_num(np.array([s[1] for s in stats]))
+        style = "-" if (fam != "sb3-rsm" or label == best_rsm) else ":"
+        (line,) = ax.plot(trials, mean, style, label=label.replace("rsm:", "sb3-rsm "))
+        ax.fill_between(trials, mean - half, mean + half, color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("trials (episodes) used")
+    ax.set_ylabel("score of the current policy mean")
+    ax.set_title(f"{task}: {groups[rows[0][1]]['curves'].shape[0]} seeds, 95 % bands")
+    if task.startswith("Cannon"):
+        lo = min(np.nanmin(np.nanmean(groups[label]["curves"], axis=0)) for _, label in rows)
+        ax.set_yscale("symlog", linthresh=max(1.0, abs(lo) * 1e-3))
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_all(jobs: list[Job], workers: int) -> list[dict]:
+    if workers <= 1:
+        return [run_job(j) for j in jobs]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(run_job, jobs))
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the open-loop tasks {OPEN_LOOP_TASKS}")
+    parser.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 5; --quick 3)")
+    parser.add_argument("--methods", nargs="+", default=["rsm", "ars", "cma", "ppo"], choices=["rsm", "ars", "cma", "ppo"])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=default_out())
+    parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
+    args = parser.parse_args(argv)
+    tasks = args.tasks or list(QUICK_TASKS if args.quick else OPEN_LOOP_TASKS)
+    seeds = args.seeds or (3 if args.quick else 5)
+    args.out.mkdir(parents=True, exist_ok=True)
+    jobs = plan_jobs(tasks, seeds, args.methods)
+    print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
+    start = time.perf_counter()
+    results = run_all(jobs, args.workers)
+    wall = time.perf_counter() - start
+    (args.out / "peers_raw.json").write_text(json.dumps(results))
+    groups = group_runs(results)
+    sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip()
+                + f" ({seeds} seeds; wall time {wall / 60:.1f} min on {args.workers} workers)\n"]
+    for task in tasks:
+        if task in groups:
+            sections.append(task_table(task, groups[task]))
+            plot_task(task, groups[task], args.out / f"peers_{task}.png")
+    text = "\n\n".join(sections) + "\n"
+    (args.out / "peers.md").write_text(text)
+    print(text)
+    for r in results:
+        if r["error"]:
+            print(f"FAILED {r['task']} {r['label']} seed {r['seed']}: {r['error']}")
+
+
+if __name__ == "__main__":
+    import sys
+
+    main(sys.argv[1:])

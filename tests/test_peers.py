@@ -1,0 +1,36 @@
+"""Smoke test of benchmarks/peers.py: one tiny-budget run per method, then the table and the plot."""
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "peers.py"
+_spec = importlib.util.spec_from_file_location("peers", _PATH)
+peers = importlib.util.module_from_spec(_spec)
+sys.modules["peers"] = peers  # dataclasses look their module up
+_spec.loader.exec_module(peers)
+
+
+def test_tiny_budget_runs_table_and_plot(tmp_path):
+    jobs = [
+        peers.Job("Cannon0-v0", "rsm:natural_pg", {}, 0, budget=20),
+        peers.Job("Cannon0-v0", "rsm:rsm", {}, 1, budget=20),
+        peers.Job("Cannon0-v0", "ars", {"learning_rate": 1.0, "delta_std": 1.0}, 0, budget=20),
+        peers.Job("Cannon0-v0", "cma", {"sigma0": 1.0}, 0, budget=20),
+        peers.Job("Cannon0-v0", "ppo", {"learning_rate": 0.03}, 0, budget=20),
+    ]
+    results = peers.run_all(jobs, workers=1)
+    start = peers.Evaluator("Cannon0-v0")(np.array([35.0, 90.0]))
+    for r in results:
+        assert r["error"] is None, r
+        assert r["trials"][0] == 0 and r["trials"][-1] == 20
+        assert r["score"][0] == start  # every method starts at the zoo config's initial plan
+        assert all(math.isfinite(s) for s in r["score"])
+    groups = peers.group_runs(results)
+    table = peers.task_table("Cannon0-v0", groups["Cannon0-v0"])
+    assert "best sb3-rsm" in table and "ars(" in table and "cma(" in table and "ppo(" in table
+    peers.plot_task("Cannon0-v0", groups["Cannon0-v0"], tmp_path / "p.png")
+    assert (tmp_path / "p.png").stat().st_size > 0
