@@ -18,29 +18,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede the first m
 
 import numpy as np
 
+from envs._mujoco.film import is_video, write_frames
 from envs.dart import DEFAULT_KNOTS, GOOD_KNOTS, DartEnv
-
-
-def filmstrip(frames: list[np.ndarray], columns: int = 4) -> np.ndarray:
-    """Tile equally sized RGB frames row by row (missing tiles stay white)."""
-    h, w, _ = frames[0].shape
-    rows = -(-len(frames) // columns)
-    sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
-    for i, frame in enumerate(frames):
-        r, c = divmod(i, columns)
-        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = frame
-    return sheet
-
-
-def write_image(path: Path, image: np.ndarray) -> None:
-    try:
-        import imageio.v2 as imageio
-
-        imageio.imwrite(path, image)
-    except ImportError:  # matplotlib is a dependency of the project
-        import matplotlib.pyplot as plt
-
-        plt.imsave(path, image)
 
 
 def main() -> None:
@@ -60,8 +39,7 @@ def main() -> None:
     env = DartEnv(args.variant, render_mode="rgb_array", width=args.width, height=args.height)
     env.reset(seed=args.seed)
     _, score, _, _, info = env.step(GOOD_KNOTS if args.policy == "good" else DEFAULT_KNOTS)
-    video = args.output.suffix.lower() in (".mp4", ".gif")
-    if video:
+    if is_video(args.output):
         flight_time = env.last_trial["flight"].flight_time
         flight_time = flight_time if np.isfinite(flight_time) else 0.5
         per_second = args.fps * args.slowmo
@@ -71,14 +49,7 @@ def main() -> None:
         frames = env.film_last_trial(args.arm_frames, args.flight_frames)
     env.close()
 
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    if video:
-        import imageio.v2 as imageio
-
-        kwargs = {"fps": args.fps} if args.output.suffix.lower() == ".mp4" else {"duration": 1000 / args.fps, "loop": 0}
-        imageio.mimwrite(args.output, frames, **kwargs)
-    else:
-        write_image(args.output, filmstrip(frames))
+    write_frames(args.output, frames, args.fps)
     what = f"Dart{args.variant}, {args.policy} policy"
     print(f"{args.output}: {len(frames)} frames of {what}, miss {info['miss']:+.3f} m, score {score:.4f}")
 

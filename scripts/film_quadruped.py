@@ -19,6 +19,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen; must precede the first m
 
 import numpy as np
 
+from envs._mujoco.film import is_video, write_frames
 from envs.quadruped import QuadrupedEnv
 from envs.quadruped.gait import FAST_ACTION, default_action
 
@@ -32,17 +33,6 @@ def trial_postures(env: QuadrupedEnv, action: np.ndarray, seed: int) -> tuple[np
         postures.append(info["qpos"] if not postures else info["qpos"][1:])
         done = terminated or truncated
     return np.concatenate(postures), info["score"]
-
-
-def filmstrip(frames: list[np.ndarray], columns: int = 4) -> np.ndarray:
-    """Tile equally sized RGB frames row by row (missing tiles stay white)."""
-    h, w, _ = frames[0].shape
-    rows = -(-len(frames) // columns)
-    sheet = np.full((rows * h, columns * w, 3), 255, dtype=np.uint8)
-    for i, frame in enumerate(frames):
-        r, c = divmod(i, columns)
-        sheet[r * h : (r + 1) * h, c * w : (c + 1) * w] = frame
-    return sheet
 
 
 def main() -> None:
@@ -60,20 +50,12 @@ def main() -> None:
     env = QuadrupedEnv(args.variant, render_mode="rgb_array", width=args.width, height=args.height)
     action = FAST_ACTION if args.policy == "fast" else default_action()
     postures, score = trial_postures(env, action, args.seed)
-    video = args.output.suffix.lower() in (".mp4", ".gif")
-    n_frames = round(len(postures) * env.dt * args.fps) if video else args.frames
+    n_frames = round(len(postures) * env.dt * args.fps) if is_video(args.output) else args.frames
     picks = np.linspace(0, len(postures) - 1, n_frames).round().astype(int)
     frames = [env.render_posture(postures[i]) for i in picks]
     env.close()
 
-    import imageio.v2 as imageio
-
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    if video:
-        kwargs = {"fps": args.fps} if args.output.suffix.lower() == ".mp4" else {"duration": 1000 / args.fps, "loop": 0}
-        imageio.mimwrite(args.output, frames, **kwargs)
-    else:
-        imageio.imwrite(args.output, filmstrip(frames))
+    write_frames(args.output, frames, args.fps)
     print(f"{args.output}: {len(frames)} frames of Quadruped{args.variant}, {args.policy} gait, score {score:.2f} m")
 
 
