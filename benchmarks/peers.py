@@ -138,13 +138,16 @@ class Evaluator:
         self.env_id = env_id
         self.linear = env_id.startswith("Swimmer")
         if env_id.startswith("Cannon"):
-            from envs.cannon import expected_score, total_noise_cov
+            from envs.cannon import SIGMA_E, expected_score, total_noise_cov
 
             variant = int(env_id[6])
             cov = total_noise_cov(variant, np.zeros((2, 2)))  # the environment's noise only
             self.exact = lambda theta: float(expected_score(np.asarray(theta, dtype=np.float64), cov))
+            # the thesis's objective (and sb3-rsm's): V with the thesis's exploration Sigma_e, for reference
+            cov_e = total_noise_cov(variant, SIGMA_E[variant])
+            self.thesis = lambda theta: float(expected_score(np.asarray(theta, dtype=np.float64), cov_e))
             return
-        self.exact = None
+        self.exact = self.thesis = None
         self.env = gym.make(env_id)
         self.n_episodes = SWIMMER_EVAL_EPISODES if self.linear else (20 if env_id in NOISY else 1)
 
@@ -362,25 +365,29 @@ def run_job(job: Job) -> dict[str, Any]:
         error = f"{type(exc).__name__}: {exc}"
     grid = np.unique(np.round(np.linspace(0, n_budget, N_GRID + 1)).astype(int))
     evaluate = Evaluator(job.task)
-    curve, cache = [], {}
+    curve, thesis, cache = [], [], {}
     for t in grid:
         eligible = [i for i, (used, _) in enumerate(snaps) if used <= t]
         if not eligible:
             curve.append(math.nan)
+            thesis.append(math.nan)
             continue
         i = eligible[-1]
         if i not in cache:
             cache[i] = evaluate(snaps[i][1])
         curve.append(cache[i])
+        thesis.append(evaluate.thesis(snaps[i][1]) if evaluate.thesis else math.nan)
     return dict(task=job.task, method=job.method, label=job.label, config=job.config, seed=job.seed,
-                trials=grid.tolist(), score=curve, trials_used=int(snaps[-1][0]) if snaps else 0,
+                trials=grid.tolist(), score=curve, score_thesis=thesis, trials_used=int(snaps[-1][0]) if snaps else 0,
                 seconds=time.perf_counter() - start, error=error)
 
 
 # ---------------------------------------------------------------------------------------------------------------------
 # Planning, aggregation, report
 # ---------------------------------------------------------------------------------------------------------------------
-def plan_jobs(tasks: list[str], seeds: int, methods: list[str]) -> list[Job]:
+def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "full") -> list[Job]:
+    """Every (task, method, grid point, seed); ``grid="first"`` keeps only each peer's first grid point."""
+    cut = (lambda g: g[:1]) if grid == "first" else (lambda g: g)
     jobs = []
     for task in tasks:
         swimmer = task.startswith("Swimmer")
@@ -388,11 +395,11 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str]) -> list[Job]:
         if "rsm" in methods:
             specs += [(f"rsm:{a}", {}) for a in RSM_ALGOS]
         if "ars" in methods:
-            specs += [("ars", c) for c in (SWIMMER_ARS_GRID if swimmer else ARS_GRID)]
+            specs += [("ars", c) for c in cut(SWIMMER_ARS_GRID if swimmer else ARS_GRID)]
         if "cma" in methods:
-            specs += [("cma", c) for c in (SWIMMER_CMA_GRID if swimmer else CMA_GRID)]
+            specs += [("cma", c) for c in cut(SWIMMER_CMA_GRID if swimmer else CMA_GRID)]
         if "ppo" in methods and not swimmer:
-            specs += [("ppo", c) for c in PPO_GRID]
+            specs += [("ppo", c) for c in cut(PPO_GRID)]
         jobs += [Job(task, m, c, s) for m, c in specs for s in range(seeds)]
     # slow ones first so the pool's tail is short
     return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
@@ -414,13 +421,15 @@ def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
     """task -> label -> {method, trials, curves (seeds x grid)}."""
     out: dict[str, dict[str, dict]] = {}
     for r in results:
-        g = out.setdefault(r["task"], {}).setdefault(r["label"], dict(method=r["method"], trials=r["trials"], curves=[], errors=[]))
+        g = out.setdefault(r["task"], {}).setdefault(r["label"], dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[]))
         g["curves"].append(r["score"])
+        g["thesis"].append(r.get("score_thesis", [math.nan] * len(r["score"])))
         if r["error"]:
             g["errors"].append(r["error"])
     for task in out.values():
         for g in task.values():
             g["curves"] = np.array(g["curves"], dtype=np.float64)
+            g["thesis"] = np.array(g["thesis"], dtype=np.float64)
     return out
 
 
@@ -458,12 +467,14 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in groups.values()])))
     best_final = max(float(np.nanmean(groups[label]["curves"][:, -1])) for _, label in rows)
     target = start + 0.9 * (best_final - start)
+    thesis = all(np.isfinite(groups[label]["thesis"][:, -1]).all() for _, label in rows)
     lines = [
         f"### {task} (budget {n_budget} trials; start {start:.4g})",
         "",
         "| method | " + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
-        + f" | trials to {target:.4g} (median, seeds reaching) | seeds |",
-        "|---|" + "---|" * (len(cols) + 2),
+        + f" | trials to {target:.4g} (median, seeds reaching) | seeds |"
+        + (" V with the thesis's Sigma_e, after 100 % |" if thesis else ""),
+        "|---|" + "---|" * (len(cols) + 2 + thesis),
     ]
     winner = max(rows, key=lambda r: float(np.nanmean(groups[r[1]]["curves"][:, -1])))[1]
     for fam, label in rows:
@@ -481,7 +492,8 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
         if label == winner:
             name = f"**{name}**"
         err = f" ({len(g['errors'])} failed)" if g["errors"] else ""
-        lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |")
+        extra = f" {_fmt(*ci95(g['thesis'][:, -1]))} |" if thesis else ""
+        lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |" + extra)
     lines.append("")
     lines.append(f"Winner by mean final score: {winner.replace('rsm:', 'sb3-rsm ')}. Target = start + 90 % of the best "
                  "final mean's gain; ± = 95 % CI half-width over seeds (t distribution).")
@@ -530,13 +542,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 5; --quick 3)")
     parser.add_argument("--methods", nargs="+", default=["rsm", "ars", "cma", "ppo"], choices=["rsm", "ars", "cma", "ppo"])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--grid", choices=["full", "first"], default="full",
+                        help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)")
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
     args = parser.parse_args(argv)
     tasks = args.tasks or list(QUICK_TASKS if args.quick else OPEN_LOOP_TASKS)
     seeds = args.seeds or (3 if args.quick else 5)
     args.out.mkdir(parents=True, exist_ok=True)
-    jobs = plan_jobs(tasks, seeds, args.methods)
+    jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
     print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
     start = time.perf_counter()
     results = run_all(jobs, args.workers)
