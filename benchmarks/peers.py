@@ -54,7 +54,7 @@ import math
 import os
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -529,11 +529,25 @@ def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
     plt.close(fig)
 
 
-def run_all(jobs: list[Job], workers: int) -> list[dict]:
+def run_all(jobs: list[Job], workers: int, progress: bool = False) -> list[dict]:
+    """Run the jobs (in a process pool when ``workers > 1``); results in the jobs' order."""
+    start = time.perf_counter()
+
+    def report(done: int) -> None:
+        if progress and (done == len(jobs) or done % max(1, len(jobs) // 20) == 0):
+            print(f"  {done}/{len(jobs)} runs, {time.perf_counter() - start:.0f} s", flush=True)
+
     if workers <= 1:
-        return [run_job(j) for j in jobs]
+        out = []
+        for j in jobs:
+            out.append(run_job(j))
+            report(len(out))
+        return out
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(run_job, jobs))
+        futures = [pool.submit(run_job, j) for j in jobs]
+        for done, _ in enumerate(as_completed(futures), 1):
+            report(done)
+        return [f.result() for f in futures]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -553,7 +567,7 @@ def main(argv: list[str] | None = None) -> None:
     jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
     print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
     start = time.perf_counter()
-    results = run_all(jobs, args.workers)
+    results = run_all(jobs, args.workers, progress=True)
     wall = time.perf_counter() - start
     (args.out / "peers_raw.json").write_text(json.dumps(results))
     groups = group_runs(results)
