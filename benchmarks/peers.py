@@ -507,6 +507,7 @@ def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     rows, best_rsm = select(groups)
+    nonpositive = all(np.nanmax(groups[label]["curves"]) <= 0 for _, label in rows)  # scores are -squared misses
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for fam, label in rows:
         g = groups[label]
@@ -516,13 +517,16 @@ def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
         half = np.nan_to_num(np.array([s[1] for s in stats]))
         style = "-" if (fam != "sb3-rsm" or label == best_rsm) else ":"
         (line,) = ax.plot(trials, mean, style, label=label.replace("rsm:", "sb3-rsm "))
-        ax.fill_between(trials, mean - half, mean + half, color=line.get_color(), alpha=0.2)
+        # the t band of a few seeds can leave the seeds' range (and cross 0 on a log axis): clip it to that range
+        lo_seed, hi_seed = np.nanmin(g["curves"], axis=0), np.nanmax(g["curves"], axis=0)
+        lower, upper = np.maximum(mean - half, lo_seed), np.minimum(mean + half, hi_seed)
+        ax.fill_between(trials, lower, upper, color=line.get_color(), alpha=0.2)
     ax.set_xlabel("trials (episodes) used")
     ax.set_ylabel("score of the current policy mean")
-    ax.set_title(f"{task}: {groups[rows[0][1]]['curves'].shape[0]} seeds, 95 % bands")
-    if task.startswith("Cannon"):
+    ax.set_title(f"{task}: {groups[rows[0][1]]['curves'].shape[0]} seeds, 95 % CI bands (clipped to the seeds' range)")
+    if nonpositive:  # -squared misses (cannon, dart): the approach to 0 on a log scale
         lo = min(np.nanmin(np.nanmean(groups[label]["curves"], axis=0)) for _, label in rows)
-        ax.set_yscale("symlog", linthresh=max(1.0, abs(lo) * 1e-3))
+        ax.set_yscale("symlog", linthresh=max(abs(lo) * 1e-4, 1e-12))
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
