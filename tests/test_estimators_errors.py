@@ -300,3 +300,15 @@ def test_integer_and_float32_inputs_are_computed_in_float64() -> None:
         g32 = estimate(method, psi.astype(np.float32), rewards.astype(np.float32), cov.astype(np.float32), s)
         assert g32.dtype == np.float64
         np.testing.assert_allclose(g32, g, atol=1e-10)  # small integers are exact in float32
+
+
+def test_non_symmetric_psi_cov_is_rejected():
+    import numpy as np
+
+    from sb3_rsm.estimators import estimate
+
+    rng = np.random.default_rng(0)
+    psi, rewards = rng.standard_normal((6, 1, 2)), rng.standard_normal((6, 1))
+    with pytest.raises(ValueError, match="psi_cov must be symmetric"):
+        estimate("natural_rsm", psi, rewards, np.array([[1.0, 0.5], [0.0, 1.0]]))
+    estimate("natural_rsm", psi, rewards, np.array([[1.0, 0.5], [0.5, 1.0]]))
