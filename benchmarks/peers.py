@@ -564,19 +564,28 @@ def main(argv: list[str] | None = None) -> None:
                         help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)")
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
+    parser.add_argument("--report-only", action="store_true", help="redo the tables and plots from OUT/peers_raw.json")
     args = parser.parse_args(argv)
-    tasks = args.tasks or list(QUICK_TASKS if args.quick else OPEN_LOOP_TASKS)
-    seeds = args.seeds or (3 if args.quick else 5)
     args.out.mkdir(parents=True, exist_ok=True)
-    jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
-    print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
-    start = time.perf_counter()
-    results = run_all(jobs, args.workers, progress=True)
-    wall = time.perf_counter() - start
-    (args.out / "peers_raw.json").write_text(json.dumps(results))
+    if args.report_only:
+        results = json.loads((args.out / "peers_raw.json").read_text())
+        present = list(dict.fromkeys(r["task"] for r in results))
+        tasks = [t for t in (args.tasks or present) if t in present]
+        seeds = max(r["seed"] for r in results) + 1
+        wall = sum(r["seconds"] for r in results)
+        header = f" ({seeds} seeds; {wall / 60:.1f} min of run time in all, from {args.out / 'peers_raw.json'})\n"
+    else:
+        tasks = args.tasks or list(QUICK_TASKS if args.quick else OPEN_LOOP_TASKS)
+        seeds = args.seeds or (3 if args.quick else 5)
+        jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
+        print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
+        start = time.perf_counter()
+        results = run_all(jobs, args.workers, progress=True)
+        wall = time.perf_counter() - start
+        (args.out / "peers_raw.json").write_text(json.dumps(results))
+        header = f" ({seeds} seeds; wall time {wall / 60:.1f} min on {args.workers} workers)\n"
     groups = group_runs(results)
-    sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip()
-                + f" ({seeds} seeds; wall time {wall / 60:.1f} min on {args.workers} workers)\n"]
+    sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip() + header]
     for task in tasks:
         if task in groups:
             sections.append(task_table(task, groups[task]))
