@@ -36,6 +36,9 @@ def test_algos_cover_every_estimator():
         (dict(step_rule="newton"), "step_rule"),
         (dict(resample="sometimes"), "resample"),
         (dict(max_step=0.0), "max_step"),
+        (dict(step_rule_kwargs=dict(target=0.2)), "step_rule_kwargs"),
+        (dict(step_rule="adaptive", step_rule_kwargs=dict(rate=-1.0)), "rate"),
+        (dict(step_rule="adaptive", step_rule_kwargs=dict(scale_exploration=True), std_learning_rate=0.1), "std"),
         (dict(estimator="natural"), "estimator"),
     ],
 )
@@ -91,11 +94,14 @@ def test_same_seed_same_parameters(cls):
     assert not np.array_equal(a.policy.mean, [35.0, 90.0])
 
 
-@pytest.mark.parametrize("step_rule", ["sgd", "normalized", "adam"])
+@pytest.mark.parametrize("step_rule", ["sgd", "normalized", "adaptive", "adaptive-scaled", "adam"])
 def test_save_load_resumes_exactly(tmp_path, step_rule):
     lr = 1e-5 if step_rule == "sgd" else 0.3
-    straight = _train(RSM, env_id="Cannon0-v0", updates=8, step_rule=step_rule, learning_rate=lr)
-    first = _train(RSM, env_id="Cannon0-v0", updates=4, step_rule=step_rule, learning_rate=lr)
+    kwargs = dict(step_rule=step_rule, learning_rate=lr)
+    if step_rule == "adaptive-scaled":
+        kwargs.update(step_rule="adaptive", step_rule_kwargs=dict(scale_exploration=True))
+    straight = _train(RSM, env_id="Cannon0-v0", updates=8, **kwargs)
+    first = _train(RSM, env_id="Cannon0-v0", updates=4, **kwargs)
     first.save(tmp_path / "model")
     loaded = RSM.load(tmp_path / "model", env=make_vec_env("Cannon0-v0", n_envs=1))
     obs = np.zeros((3, 1), dtype=np.float32)

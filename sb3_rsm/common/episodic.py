@@ -23,7 +23,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
-from sb3_rsm.common.step_rules import STEP_RULES, ascent_direction, limit_step
+from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
 from sb3_rsm.estimators._batch import parse_options
 
@@ -43,7 +43,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     :param learning_rate: step size (``float | Schedule``); for ``step_rule="normalized"`` it is the step
         length in exploration-std units
     :param exploration_std: the diagonal of Sigma_e^(1/2): a float or one value per policy parameter
-    :param step_rule: ``"sgd"`` (theta += lr g, the thesis), ``"normalized"`` or ``"adam"``
+    :param step_rule: ``"sgd"`` (theta += lr g, the thesis), ``"normalized"``, ``"adaptive"`` (normalized, with
+        the length ``lr`` times a multiplier adapted from the agreement of successive steps) or ``"adam"``
+    :param step_rule_kwargs: settings of the ``"adaptive"`` rule's :class:`StepLengthAdaptation`
     :param max_step: optional trust region: no update moves theta by more than this many exploration stds
     :param resample: ``"trial"`` draws one parameter vector per trial (T = 1 decision); ``"step"`` draws a
         new one at every environment step, each step a decision (the time-variant estimators apply)
@@ -81,6 +83,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         learning_rate: float | Schedule = 0.1,
         exploration_std: float | np.ndarray | list[float] = 1.0,
         step_rule: str = "normalized",
+        step_rule_kwargs: dict[str, Any] | None = None,
         max_step: float | None = None,
         resample: str = "trial",
         ridge: float = 0.0,
@@ -118,6 +121,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
         self.step_rule = step_rule
+        if step_rule_kwargs and step_rule != "adaptive":
+            raise ValueError(f"step_rule_kwargs apply to step_rule='adaptive' only, not {step_rule!r}")
+        self.step_rule_kwargs = dict(step_rule_kwargs or {})
+        self.step_length = StepLengthAdaptation(**self.step_rule_kwargs) if step_rule == "adaptive" else None
+        if self.step_length is not None and self.step_length.scale_exploration and std_learning_rate > 0:
+            raise ValueError("std_learning_rate > 0 and step_rule_kwargs scale_exploration=True both set the exploration std")
         self.max_step = max_step
         self.resample = resample
         self.std_learning_rate = float(std_learning_rate)
@@ -296,6 +305,11 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         std = self.policy.exploration_std
         old_theta = self.policy.mean
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
+        if self.step_length is not None:
+            before = self.step_length.multiplier
+            after = self.step_length.update(direction / std)
+            # the exploration already carries the old multiplier when it is scaled too
+            direction = direction * (after / before if self.step_length.scale_exploration else after)
         self._update_learning_rate(self.policy.optimizer)
         self.policy.optimizer.zero_grad()
         for param, grad in zip(self.policy.controller.parameters(), self._unflatten_list(-direction), strict=True):
@@ -308,6 +322,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.policy.set_mean(old_theta + step)
         if self.std_learning_rate > 0:
             self._adapt_exploration(psi, rewards)
+        if self.step_length is not None and self.step_length.scale_exploration:
+            self.policy.set_exploration_std(std * (after / before))
         self._n_updates += 1
         self._n_trials_total += self.trial_buffer.size
         self._log_update(stats, direction, step, std)
@@ -342,6 +358,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if np.isfinite(stats.explained_variance):
             self.logger.record("train/explained_variance", float(stats.explained_variance))
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
+        if self.step_length is not None:
+            self.logger.record("train/step_multiplier", self.step_length.multiplier)
         mean, new_std = self.policy.mean, self.policy.exploration_std
         self.logger.record("policy/exploration_std_mean", float(new_std.mean()))
         if mean.size <= _MAX_LOGGED_PARAMS:

@@ -1,0 +1,77 @@
+"""The step rules: the adaptive step length and its coupling to the exploration."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import envs  # noqa: F401  (registers the tasks)
+from envs.cannon import expected_score
+from sb3_rsm import REINFORCE
+from sb3_rsm.common.step_rules import StepLengthAdaptation, ascent_direction
+
+
+def test_agreeing_steps_lengthen_and_reversals_shorten():
+    adapt = StepLengthAdaptation(rate=0.5, memory=1.0, target=0.1)
+    u = np.array([1.0, 0.0])
+    assert adapt.update(u) == 1.0  # no history yet
+    assert adapt.update(u) == pytest.approx(np.exp(0.5 * 0.9))
+    assert adapt.update(-u) == pytest.approx(np.exp(0.5 * 0.9 - 0.5 * 1.1))
+    assert adapt.update(np.zeros(2)) == pytest.approx(np.exp(-0.1))  # a zero step changes nothing
+
+
+def test_noise_alone_shrinks_the_step():
+    """Independent random directions have mean cosine 0: the log-length drifts by -rate * target per update."""
+    rng = np.random.default_rng(0)
+    adapt = StepLengthAdaptation(rate=0.2, target=0.3, bounds=(1e-30, 10.0))
+    for _ in range(400):
+        adapt.update(rng.standard_normal(6))
+    drift = np.log(adapt.multiplier) / 399
+    assert drift == pytest.approx(-0.2 * 0.3, abs=0.02)
+
+
+def test_multiplier_respects_its_bounds():
+    adapt = StepLengthAdaptation(rate=2.0, target=0.0, bounds=(0.5, 4.0))
+    u = np.array([0.0, 1.0, 0.0])
+    for _ in range(20):
+        adapt.update(u)
+    assert adapt.multiplier == 4.0
+    for k in range(20):
+        adapt.update(u * (-1) ** k)
+    assert adapt.multiplier == 0.5
+
+
+def test_adaptive_direction_is_the_normalized_one():
+    g, std = np.array([3.0, -4.0]), np.array([1.0, 2.0])
+    np.testing.assert_array_equal(ascent_direction(g, std, False, "adaptive"), ascent_direction(g, std, False, "normalized"))
+    assert np.linalg.norm(ascent_direction(g, std, False, "adaptive") / std) == pytest.approx(1.0)
+
+
+def _cannon0(step_rule: str, seed: int, **kwargs) -> REINFORCE:
+    model = REINFORCE(
+        "ConstantPolicy", "Cannon0-v0", estimator="baseline", n_trials=5, exploration_std=[1.0, 2.0],
+        step_rule=step_rule, policy_kwargs=dict(initial_mean=[35.0, 90.0]), seed=seed, **kwargs,
+    )
+    return model.learn(150)
+
+
+def test_scaled_exploration_follows_the_multiplier():
+    model = _cannon0("adaptive", 0, learning_rate=1.5, step_rule_kwargs=dict(scale_exploration=True, target=0.5))
+    np.testing.assert_allclose(model.policy.exploration_std, np.array([1.0, 2.0]) * model.step_length.multiplier)
+    fixed = _cannon0("adaptive", 0, learning_rate=1.5, step_rule_kwargs=dict(target=0.5))
+    np.testing.assert_array_equal(fixed.policy.exploration_std, [1.0, 2.0])
+
+
+def test_adaptive_scaled_steps_settle_on_the_noise_free_optimum():
+    """Cannon0 from (35 deg, 90 m/s), 30 updates of 5 trials: the fixed-length rule of the thesis protocol
+    oscillates metres around the target, the adaptive rule with scaled exploration lands within centimetres."""
+    no_noise = np.zeros((2, 2))
+    miss = {}
+    for rule, kwargs in {
+        "normalized": dict(learning_rate=0.25),
+        "adaptive": dict(learning_rate=1.5, step_rule_kwargs=dict(scale_exploration=True, target=0.5)),
+    }.items():
+        scores = [expected_score(_cannon0(rule, seed, **kwargs).policy.mean, no_noise) for seed in range(8)]
+        miss[rule] = np.sqrt(-np.median(scores))
+    print(f"median miss after 150 trials: {miss}")
+    assert miss["adaptive"] < 0.1 < 1.0 < miss["normalized"]
