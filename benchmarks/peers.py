@@ -1,12 +1,14 @@
 """sb3-rsm against peers (sb3-contrib ARS, pycma CMA-ES, SB3 PPO) at equal trial budgets.
 
 One trial = one episode, and every method gets the thesis protocol's trial budget on each task (cannon 150 =
-5 x 30, dart 360 = 12 x 30, quadruped 600 = 30 x 20, Swimmer-v5 500 = the zoo config's 5e5 steps).
+5 x 30, dart 360 = 12 x 30, Quadruped0/2 600 = 30 x 20, Quadruped1/3 400 = 20 x 20 trials of 10 segments each,
+Swimmer-v5 500 = the zoo config's 5e5 steps). On Quadruped1/3 the peers' plan is the same in every segment (their
+observation is constant), as is sb3-rsm's policy mean; only sb3-rsm's exploration is drawn anew per segment.
 
 Scores. A policy's score is the score of its MEAN (no exploration): on the cannon the exact expected score under
 the environment's noise only, ``expected_score(theta, total_noise_cov(variant, 0))`` (the zoo configs' own
 objective includes the exploration noise, which differs between methods, so it is left out for everyone); on
-noise-free tasks one episode; on noisy tasks (Dart1/2, Quadruped2) the mean of 20 episodes with seeds
+noise-free tasks one episode; on noisy tasks (Dart1/2, Quadruped2/3) the mean of 20 episodes with seeds
 10_000..10_019; on Swimmer-v5 (random initial state) 5 episodes with seeds 10_000..10_004. The current policy
 mean is snapshotted after every update of every method and evaluated on a common grid of trial counts (21
 points, 0..budget): the point at t trials is the latest mean whose update used <= t trials.
@@ -28,8 +30,9 @@ executed as theta = s * z (the action box is scaled alike, so clipping is unchan
   5 epochs, the action net's weight zeroed and its bias set to ``initial_mean / s`` and ``log_std = 0`` (so the
   Gaussian starts at the initial plan with the task's exploration std); the learning rate from a grid. The
   current policy is PPO's deterministic action.
-* sb3-rsm: all three ``zoo_configs/<algo>.yml`` entries (reinforce, rsm, natural_pg) as configured; the best of
-  the three per task is marked, all three are listed.
+* sb3-rsm: all three ``zoo_configs/<algo>.yml`` entries (reinforce, rsm, natural_pg; the thesis's protocol)
+  and all three ``zoo_configs/fast/<algo>.yml`` entries (the adaptive step rule, tuned for the fewest trials on
+  seeds 100-109, not on the reported seeds 0-4), as configured; the best per task is marked, all are listed.
 
 Swimmer-v5: linear policies u = W obs without bias for sb3-rsm (its zoo config), ARS (rl-zoo3's Swimmer
 settings: n_delta = n_top = 1, learning_rate 0.02, delta_std 0.01, plus a small grid) and CMA-ES over the 16
@@ -39,7 +42,7 @@ policy, and would dominate the benchmark's wall time).
 Usage::
 
     python benchmarks/peers.py --quick                       # cannon + Dart0, 3 seeds, a few minutes
-    python benchmarks/peers.py --seeds 5 --workers 2         # the seven open-loop tasks
+    python benchmarks/peers.py --seeds 5 --workers 2         # the nine thesis tasks
     python benchmarks/peers.py --tasks Swimmer-v5 --seeds 3  # the linear-policy task (slow)
 
 Writes OUT/peers.md (the tables), OUT/peers_<task>.png (curves with 95 % bands) and OUT/peers_raw.json
@@ -70,9 +73,11 @@ OPEN_LOOP_TASKS = (
     "Quadruped0-v0",
     "Quadruped2-v0",
 )
-ALL_TASKS = (*OPEN_LOOP_TASKS, "Swimmer-v5")
+MULTI_DECISION = ("Quadruped1-v0", "Quadruped3-v0")  # a new plan every 0.3 s segment (10 per trial)
+THESIS_TASKS = (*OPEN_LOOP_TASKS, *MULTI_DECISION)
+ALL_TASKS = (*THESIS_TASKS, "Swimmer-v5")
 QUICK_TASKS = ("Cannon0-v0", "Cannon1-v0", "Dart0-v0")
-NOISY = {"Dart1-v0", "Dart2-v0", "Quadruped2-v0"}
+NOISY = {"Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"}
 RSM_ALGOS = ("reinforce", "rsm", "natural_pg")
 N_GRID = 20  # grid intervals: 21 evaluation points
 EVAL_SEED = 10_000
@@ -94,17 +99,18 @@ def default_out() -> Path:
 # ---------------------------------------------------------------------------------------------------------------------
 # Task set-up: configs, budgets, evaluation
 # ---------------------------------------------------------------------------------------------------------------------
-def zoo_config(algo: str, env_id: str) -> dict[str, Any]:
+def zoo_config(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
     import yaml
 
     from sb3_rsm.zoo import config_file
 
-    with open(config_file(algo)) as f:
+    with open(config_file(algo, profile)) as f:
         return dict(yaml.safe_load(f)[env_id])
 
 
 def steps_per_trial(env_id: str) -> int:
-    return 1000 if env_id.startswith("Swimmer") else 1
+    """Environment steps per trial: Swimmer's 1000, the multi-decision quadrupeds' 10 segments, else 1."""
+    return 1000 if env_id.startswith("Swimmer") else (10 if env_id in MULTI_DECISION else 1)
 
 
 def budget(env_id: str) -> int:
@@ -203,7 +209,7 @@ def scaled_plan_env(env_id: str, std: np.ndarray):
 @dataclass
 class Job:
     task: str
-    method: str  # "rsm:<algo>", "ars", "cma", "ppo"
+    method: str  # "rsm:<algo>" (thesis configs), "fast:<algo>" (fast configs), "ars", "cma", "ppo"
     config: dict[str, Any] = field(default_factory=dict)
     seed: int = 0
     budget: int | None = None  # override (tests)
@@ -235,8 +241,8 @@ def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
     from sb3_rsm import ALGOS
     from sb3_rsm.zoo import learning_rate_from_config
 
-    algo = job.method.split(":", 1)[1]
-    cfg = zoo_config(algo, job.task)
+    profile, algo = job.method.split(":", 1)
+    cfg = zoo_config(algo, job.task, "thesis" if profile == "rsm" else profile)
     for key in ("n_timesteps", "normalize", "frame_stack"):
         cfg.pop(key, None)
     policy = cfg.pop("policy")
@@ -285,7 +291,8 @@ def _run_ppo(job: Job, n_trials_budget: int, snaps: list) -> None:
     info = task_info(job.task)
     std, n = info["std"], info["n"]
     env = make_vec_env(lambda: scaled_plan_env(job.task, std), n_envs=1, seed=job.seed)
-    model = PPO("MlpPolicy", env, n_steps=n, batch_size=n, n_epochs=5, gamma=1.0, gae_lambda=1.0, ent_coef=0.0,
+    per = steps_per_trial(job.task)
+    model = PPO("MlpPolicy", env, n_steps=n * per, batch_size=n * per, n_epochs=5, gamma=1.0, gae_lambda=1.0, ent_coef=0.0,
                 seed=job.seed, verbose=0, device="cpu", **job.config)
     with th.no_grad():
         model.policy.action_net.weight.zero_()
@@ -300,8 +307,8 @@ def _run_ppo(job: Job, n_trials_budget: int, snaps: list) -> None:
         box = m.action_space
         return np.clip(z, box.low, box.high) * std  # PPO clips its actions to the box
 
-    model.learn(n_trials_budget, callback=_snapshot_callback(snaps, get_mean, 1))
-    snaps.append((model.num_timesteps, get_mean(model)))
+    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, per))
+    snaps.append((model.num_timesteps // per, get_mean(model)))
     env.close()
 
 
@@ -394,6 +401,8 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
         specs: list[tuple[str, dict]] = []
         if "rsm" in methods:
             specs += [(f"rsm:{a}", {}) for a in RSM_ALGOS]
+        if "fast" in methods:  # (an entry the fast profile left as the thesis's would only repeat its row)
+            specs += [(f"fast:{a}", {}) for a in RSM_ALGOS if zoo_config(a, task, "fast") != zoo_config(a, task)]
         if "ars" in methods:
             specs += [("ars", c) for c in cut(SWIMMER_ARS_GRID if swimmer else ARS_GRID)]
         if "cma" in methods:
@@ -434,7 +443,15 @@ def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
 
 
 def family(method: str) -> str:
-    return "sb3-rsm" if method.startswith("rsm:") else method
+    return "sb3-rsm" if method.startswith(("rsm:", "fast:")) else method
+
+
+def display(label: str) -> str:
+    """``rsm:reinforce`` -> ``sb3-rsm reinforce (thesis)``, ``fast:rsm`` -> ``sb3-rsm rsm (fast)``."""
+    for prefix, profile in (("rsm:", "thesis"), ("fast:", "fast")):
+        if label.startswith(prefix):
+            return f"sb3-rsm {label[len(prefix):]} ({profile})"
+    return label
 
 
 def select(groups: dict[str, dict]) -> tuple[list[tuple[str, str]], str | None]:
@@ -444,7 +461,7 @@ def select(groups: dict[str, dict]) -> tuple[list[tuple[str, str]], str | None]:
     for label, g in groups.items():
         final = float(np.nanmean(g["curves"][:, -1])) if g["curves"].size else -math.inf
         fam = family(g["method"])
-        if g["method"].startswith("rsm:"):
+        if fam == "sb3-rsm":
             rows.append((fam, label))
         if fam not in best or final > best[fam][0]:
             best[fam] = (final, label)
@@ -486,7 +503,7 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
             if hit.size:
                 reach.append(trials[hit[0]])
         reach_txt = f"{int(np.median(reach))} ({len(reach)}/{len(g['curves'])})" if reach else f"- (0/{len(g['curves'])})"
-        name = label if fam != "sb3-rsm" else label.replace("rsm:", "sb3-rsm ")
+        name = display(label)
         if label == best_rsm:
             name += " (best sb3-rsm)"
         if label == winner:
@@ -495,7 +512,7 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
         extra = f" {_fmt(*ci95(g['thesis'][:, -1]))} |" if thesis else ""
         lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |" + extra)
     lines.append("")
-    lines.append(f"Winner by mean final score: {winner.replace('rsm:', 'sb3-rsm ')}. Target = start + 90 % of the best "
+    lines.append(f"Winner by mean final score: {display(winner)}. Target = start + 90 % of the best "
                  "final mean's gain; ± = 95 % CI half-width over seeds (t distribution).")
     return "\n".join(lines)
 
@@ -516,7 +533,7 @@ def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
         mean = np.array([s[0] for s in stats])
         half = np.nan_to_num(np.array([s[1] for s in stats]))
         style = "-" if (fam != "sb3-rsm" or label == best_rsm) else ":"
-        (line,) = ax.plot(trials, mean, style, label=label.replace("rsm:", "sb3-rsm "))
+        (line,) = ax.plot(trials, mean, style, label=display(label))
         # the t band of a few seeds can leave the seeds' range (and cross 0 on a log axis): clip it to that range
         lo_seed, hi_seed = np.nanmin(g["curves"], axis=0), np.nanmax(g["curves"], axis=0)
         lower, upper = np.maximum(mean - half, lo_seed), np.minimum(mean + half, hi_seed)
@@ -556,9 +573,11 @@ def run_all(jobs: list[Job], workers: int, progress: bool = False) -> list[dict]
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the open-loop tasks {OPEN_LOOP_TASKS}")
+    parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the thesis's tasks {THESIS_TASKS}")
     parser.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 5; --quick 3)")
-    parser.add_argument("--methods", nargs="+", default=["rsm", "ars", "cma", "ppo"], choices=["rsm", "ars", "cma", "ppo"])
+    parser.add_argument("--methods", nargs="+", default=["fast", "rsm", "ars", "cma", "ppo"],
+                        choices=["fast", "rsm", "ars", "cma", "ppo"],
+                        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--grid", choices=["full", "first"], default="full",
                         help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)")
@@ -575,7 +594,7 @@ def main(argv: list[str] | None = None) -> None:
         wall = sum(r["seconds"] for r in results)
         header = f" ({seeds} seeds; {wall / 60:.1f} min of run time in all, from {args.out / 'peers_raw.json'})\n"
     else:
-        tasks = args.tasks or list(QUICK_TASKS if args.quick else OPEN_LOOP_TASKS)
+        tasks = args.tasks or list(QUICK_TASKS if args.quick else THESIS_TASKS)
         seeds = args.seeds or (3 if args.quick else 5)
         jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
         print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")

@@ -18,6 +18,7 @@ def test_tiny_budget_runs_table_and_plot(tmp_path):
     jobs = [
         peers.Job("Cannon0-v0", "rsm:natural_pg", {}, 0, budget=20),
         peers.Job("Cannon0-v0", "rsm:rsm", {}, 1, budget=20),
+        peers.Job("Cannon0-v0", "fast:reinforce", {}, 0, budget=20),
         peers.Job("Cannon0-v0", "ars", {"learning_rate": 1.0, "delta_std": 1.0}, 0, budget=20),
         peers.Job("Cannon0-v0", "cma", {"sigma0": 1.0}, 0, budget=20),
         peers.Job("Cannon0-v0", "ppo", {"learning_rate": 0.03}, 0, budget=20),
@@ -31,6 +32,6 @@ def test_tiny_budget_runs_table_and_plot(tmp_path):
         assert all(math.isfinite(s) for s in r["score"])
     groups = peers.group_runs(results)
     table = peers.task_table("Cannon0-v0", groups["Cannon0-v0"])
-    assert "best sb3-rsm" in table and "ars(" in table and "cma(" in table and "ppo(" in table
+    assert "best sb3-rsm" in table and "(thesis)" in table and "reinforce (fast)" in table and "ars(" in table and "cma(" in table and "ppo(" in table
     peers.plot_task("Cannon0-v0", groups["Cannon0-v0"], tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 0

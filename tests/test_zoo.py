@@ -20,7 +20,7 @@ import yaml
 import envs  # registers the tasks
 from sb3_rsm import ALGOS
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
-from sb3_rsm.zoo import CONFIG_DIR, _defaults, config_file, learning_rate_from_config
+from sb3_rsm.zoo import CONFIG_DIR, PROFILES, _defaults, config_file, learning_rate_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,8 +37,9 @@ ZOO_KEYS |= {"callback", "monitor_kwargs"}
 ZOO_PASSES = {"env", "tensorboard_log", "seed", "verbose", "device"}
 
 
-def _configs() -> dict[str, dict[str, dict]]:
-    return {path.stem: yaml.safe_load(path.read_text()) for path in sorted(CONFIG_DIR.glob("*.yml"))}
+def _configs(profile: str = "thesis") -> dict[str, dict[str, dict]]:
+    folder = CONFIG_DIR if profile == "thesis" else CONFIG_DIR / profile
+    return {path.stem: yaml.safe_load(path.read_text()) for path in sorted(folder.glob("*.yml"))}
 
 
 def _run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
@@ -53,17 +54,21 @@ def _run(*args: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedPro
 # --- the hyperparameter files ---------------------------------------------------------------------------------
 
 
-def test_every_algorithm_has_a_config_file_and_every_file_an_algorithm():
-    assert set(_configs()) == set(ALGOS)
+@pytest.mark.parametrize("profile", PROFILES)
+def test_every_algorithm_has_a_config_file_and_every_file_an_algorithm(profile):
+    assert set(_configs(profile)) == set(ALGOS)
     for algo in ALGOS:
-        assert config_file(algo).is_file()
+        assert config_file(algo, profile).is_file()
+    with pytest.raises(ValueError, match="profile"):
+        config_file("rsm", "fastest")
 
 
+@pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("algo", sorted(ALGOS))
-def test_config_entries_are_valid(algo):
+def test_config_entries_are_valid(algo, profile):
     cls = ALGOS[algo]
     constructor = set(inspect.signature(EpisodicPolicyGradient.__init__).parameters) - {"self"}
-    config = _configs()[algo]
+    config = _configs(profile)[algo]
     assert set(config) == THESIS_TASKS | GYMNASIUM_TASKS
     for env_id, entry in config.items():
         assert env_id in gym.registry, env_id
@@ -76,9 +81,11 @@ def test_config_entries_are_valid(algo):
         assert isinstance(entry.get("policy_kwargs", {}), dict)  # a mapping, not a string to eval
 
 
+@pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("algo", sorted(ALGOS))
-def test_thesis_entries_follow_the_thesis_protocol(algo):
-    for env_id, entry in _configs()[algo].items():
+def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
+    """Both profiles keep the thesis's trials per step, budgets, plans and estimators (only the step rule differs)."""
+    for env_id, entry in _configs(profile)[algo].items():
         if env_id not in THESIS_TASKS:
             continue
         trials, steps = next(v for k, v in THESIS_PROTOCOL.items() if env_id.startswith(k))
@@ -90,6 +97,7 @@ def test_thesis_entries_follow_the_thesis_protocol(algo):
         sensors = gym.make(env_id).unwrapped.sensor_dim > 0
         estimator = entry.get("estimator", ALGOS[algo].default_estimator)
         assert sensors or "sensor" not in estimator, f"{algo} {env_id}: {estimator} needs sensors"
+        assert estimator == _configs()[algo][env_id].get("estimator", ALGOS[algo].default_estimator)
 
 
 def test_thesis_exploration_and_initial_policies():
@@ -115,14 +123,14 @@ def test_every_entry_builds_its_model_through_rl_zoo3(tmp_path):
         """
         import argparse, sys, yaml
         from sb3_rsm import ALGOS
-        from sb3_rsm.zoo import config_file, register
+        from sb3_rsm.zoo import PROFILES, config_file, register
         register()
         import rl_zoo3.train
-        for algo in ALGOS:
-            for env_id in yaml.safe_load(config_file(algo).read_text()):
+        for algo, profile in ((a, p) for a in ALGOS for p in PROFILES):
+            for env_id in yaml.safe_load(config_file(algo, profile).read_text()):
                 manager = rl_zoo3.train.ExperimentManager(
                     argparse.Namespace(), algo, env_id, "logs", eval_freq=-1, seed=0, verbose=0, device="cpu",
-                    config=str(config_file(algo)),
+                    config=str(config_file(algo, profile)),
                 )
                 model, _ = manager.setup_experiment()
                 assert type(model) is ALGOS[algo], (algo, env_id)
@@ -132,7 +140,7 @@ def test_every_entry_builds_its_model_through_rl_zoo3(tmp_path):
     )
     result = _run("-c", script, cwd=tmp_path, timeout=180)
     built = [line for line in result.stdout.splitlines() if line.startswith("BUILT ")]
-    assert len(built) == sum(len(c) for c in _configs().values())
+    assert len(built) == sum(len(c) for p in PROFILES for c in _configs(p).values())
 
 
 # --- the entry point --------------------------------------------------------------------------------------------

@@ -47,39 +47,48 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 class BatchedRolloutVecEnv(DummyVecEnv):
     """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
 
-    With ``nthread`` = k > 1 the sub-environments are split into k contiguous chunks. The calling thread plans
-    them one after the other and hands each but the last to one of k - 1 worker threads, which rolls its chunk
-    out in one ``mujoco.rollout`` call (C, without the GIL) and then reads it out (precompute, the environments'
-    own ``step`` and auto-reset); the calling thread does the same with the last chunk and then waits for the
-    workers. So at any time at most k threads are busy and the Python work of one chunk overlaps the physics of
-    the others. The environments are independent, so which thread steps which of them changes no result.
+    With ``nthread`` = k > 1 the sub-environments are split into about ``chunks_per_thread`` * k contiguous
+    chunks, and k threads (the calling thread and k - 1 workers) take chunks from a shared queue: each plans its
+    chunk, rolls it out in one ``mujoco.rollout`` call (C, without the GIL) and reads it out (precompute, the
+    environments' own ``step`` and auto-reset). Several small chunks per thread let one thread's Python work
+    (which holds the GIL) overlap another's physics and leave only a short tail at the end of the step. The
+    environments are independent, so which thread steps which of them changes no result.
 
     :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
     :param nthread: threads (0 or 1: one rollout call on the calling thread).
+    :param chunks_per_thread: chunks per thread when ``nthread`` > 1 (at most one environment per chunk).
     """
 
-    def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1) -> None:
+    def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1, chunks_per_thread: int = 3) -> None:
         super().__init__(env_fns)
         self.tasks: list[SegmentMujocoEnv] = [env.unwrapped for env in self.envs]  # type: ignore[misc]
         for task in self.tasks:
             if not isinstance(task, SegmentMujocoEnv):
                 raise TypeError(f"{type(task).__name__} is not a SegmentMujocoEnv")
+        if int(nthread) < 0 or int(chunks_per_thread) < 1:
+            raise ValueError(f"nthread must be >= 0 and chunks_per_thread >= 1, got {nthread}, {chunks_per_thread}")
         self.nthread = int(nthread)
-        n_chunks = max(1, min(self.nthread, self.num_envs))
+        n_threads = max(1, min(self.nthread, self.num_envs))
+        n_chunks = 1 if n_threads == 1 else min(self.num_envs, n_threads * int(chunks_per_thread))
         self._chunks = [list(c) for c in np.array_split(np.arange(self.num_envs), n_chunks)]
-        self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in self._chunks]
-        self._executor = ThreadPoolExecutor(max_workers=n_chunks - 1) if n_chunks > 1 else None
+        self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in range(n_threads)]
+        self._executor = ThreadPoolExecutor(max_workers=n_threads - 1) if n_threads > 1 else None
 
     def step_wait(self) -> VecEnvStepReturn:
         """Plan all segments, roll them out in batches, then step each environment on its own result."""
-        futures = []
-        for chunk, runner in zip(self._chunks[:-1], self._runners[:-1], strict=True):
-            started = threading.Event()
-            plan = self._plan_chunk(chunk)
-            futures.append(self._executor.submit(self._run_chunk, chunk, plan, runner, started))
-            # once the worker runs it holds the GIL only until it enters C
-            started.wait()
-        self._run_chunk(self._chunks[-1], self._plan_chunk(self._chunks[-1]), self._runners[-1])
+        queue = iter(self._chunks)
+        lock = threading.Lock()
+
+        def work(runner: BatchRollout) -> None:
+            while True:
+                with lock:
+                    chunk = next(queue, None)
+                if chunk is None:
+                    return
+                self._run_chunk(chunk, self._plan_chunk(chunk), runner)
+
+        futures = [self._executor.submit(work, runner) for runner in self._runners[1:]] if self._executor else []
+        work(self._runners[0])
         for future in futures:
             future.result()
         infos = [_copy_info(info) for info in self.buf_infos]
@@ -91,9 +100,7 @@ class BatchedRolloutVecEnv(DummyVecEnv):
         args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
         return tasks, plans, args
 
-    def _run_chunk(self, chunk: list[int], plan: tuple, runner: BatchRollout, started: threading.Event | None = None) -> None:
-        if started is not None:
-            started.set()
+    def _run_chunk(self, chunk: list[int], plan: tuple, runner: BatchRollout) -> None:
         tasks, plans, args = plan
         states, sensordata = runner.run(*args)
         task_class = type(tasks[0])

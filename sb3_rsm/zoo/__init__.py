@@ -36,7 +36,7 @@ from stable_baselines3.common.utils import LinearSchedule
 from envs import TASK_IDS
 from sb3_rsm import ALGOS
 
-__all__ = ["CONFIG_DIR", "SCRIPTS", "config_file", "learning_rate_from_config", "main", "register"]
+__all__ = ["CONFIG_DIR", "PROFILES", "SCRIPTS", "config_file", "learning_rate_from_config", "main", "register"]
 
 #: where the hyperparameter files live (a checkout's or editable install's top level)
 CONFIG_DIR: Path = Path(__file__).resolve().parents[2] / "zoo_configs"
@@ -47,9 +47,19 @@ SCRIPTS: tuple[str, ...] = ("train", "enjoy", "record_video", "plot_train", "plo
 _LINEAR_PREFIXES = ("lin", "linear")
 
 
-def config_file(algo: str) -> Path:
-    """The hyperparameter file of ``algo`` (it exists for every key of :data:`sb3_rsm.ALGOS`)."""
-    return CONFIG_DIR / f"{algo}.yml"
+#: the config profiles: the thesis's protocol (the default) and the settings that need the fewest trials
+PROFILES: tuple[str, ...] = ("thesis", "fast")
+
+
+def config_file(algo: str, profile: str = "thesis") -> Path:
+    """The hyperparameter file of ``algo`` (it exists for every key of :data:`sb3_rsm.ALGOS`).
+
+    :param profile: ``"thesis"``, ``zoo_configs/<algo>.yml`` (the thesis's step rule and fixed exploration), or
+        ``"fast"``, ``zoo_configs/fast/<algo>.yml`` (the adaptive step rule, tuned for the fewest trials)
+    """
+    if profile not in PROFILES:
+        raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
+    return CONFIG_DIR / ("" if profile == "thesis" else profile) / f"{algo}.yml"
 
 
 def learning_rate_from_config(value: Any) -> float | LinearSchedule:

@@ -1,0 +1,136 @@
+# rl-zoo3 hyperparameters of NaturalPG (sb3_rsm.NaturalPG), "fast" profile: the fewest trials for a good policy.
+#   python -m sb3_rsm.zoo train --algo natural_pg --env Dart0-v0 --conf-file zoo_configs/fast/natural_pg.yml
+#
+# Same tasks, estimators, trials per step and budgets as the thesis-protocol file ../natural_pg.yml; what
+# changes is the step rule: step_rule "adaptive" (sb3_rsm.common.step_rules.StepLengthAdaptation) starts
+# at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
+# they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
+# a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
+# Tuned on seeds 100-109 (quadruped 100-105) by the score of the final policy mean, which is what
+# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings.
+
+# Measured (10 seeds, 150 trials): final -0.0017 (median -0.0006, worst -0.0088).
+Cannon0-v0:
+  n_timesteps: 150
+  policy: ConstantPolicy
+  estimator: natural_rsm
+  n_trials: 5
+  exploration_std: [1.0, 2.0]
+  learning_rate: 2.0
+  policy_kwargs:
+    initial_mean: [35.0, 90.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.5, scale_exploration: true}
+
+# not tuned for this profile: the thesis file's entry
+Cannon1-v0:
+  n_timesteps: 150
+  policy: ConstantPolicy
+  estimator: natural_sensor
+  n_trials: 5
+  exploration_std: [0.316, 0.632]
+  learning_rate: lin_8.0
+  policy_kwargs:
+    initial_mean: [35.0, 90.0]
+
+# Measured (10 seeds): final -1.5e-9 (worst -5.3e-9), thesis file -2.2e-5.
+Dart0-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  estimator: natural_rsm
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: 2.0
+  policy_kwargs:
+    initial_mean: [0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.5, scale_exploration: true}
+
+# Step settings of rsm.yml's entry (not tuned separately for natural_sensor).
+Dart1-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  estimator: natural_sensor
+  sensor_ridge: 1.0e-09
+  sensor_penalty: 3.0e-05
+  n_trials: 12
+  exploration_std: 0.01
+  learning_rate: 2.0
+  policy_kwargs:
+    initial_mean: [0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.0}
+
+# Step settings of rsm.yml's entry (not tuned separately for natural_sensor).
+Dart2-v0:
+  n_timesteps: 360
+  policy: ConstantPolicy
+  estimator: natural_sensor
+  sensor_ridge: 1.0e-09
+  sensor_penalty: 3.0e-05
+  n_trials: 12
+  exploration_std: 0.02
+  learning_rate: 2.0
+  policy_kwargs:
+    initial_mean: [0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2}
+
+# not tuned for this profile: the thesis file's entry
+Quadruped0-v0:
+  n_timesteps: 600
+  policy: ConstantPolicy
+  estimator: natural_rsm
+  n_trials: 30
+  exploration_std: 0.01
+  learning_rate: lin_20.0
+  policy_kwargs:
+    initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
+      0.0, -1.2, -0.1, 0.0]
+
+# not tuned for this profile: the thesis file's entry
+Quadruped1-v0:
+  n_timesteps: 4000
+  policy: ConstantPolicy
+  estimator: natural_rsm
+  n_trials: 20
+  resample: step
+  exploration_std: 0.01
+  learning_rate: lin_10.0
+  policy_kwargs:
+    initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
+      0.0, -1.2, -0.1, 0.0]
+
+# not tuned for this profile: the thesis file's entry
+Quadruped2-v0:
+  n_timesteps: 600
+  policy: ConstantPolicy
+  estimator: natural_sensor
+  sensor_ridge: 1.0e-09
+  sensor_penalty: 3.0e-05
+  n_trials: 30
+  exploration_std: 0.01
+  learning_rate: lin_20.0
+  policy_kwargs:
+    initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
+      0.0, -1.2, -0.1, 0.0]
+
+# not tuned for this profile: the thesis file's entry
+Quadruped3-v0:
+  n_timesteps: 4000
+  policy: ConstantPolicy
+  estimator: natural_rsm
+  n_trials: 20
+  resample: step
+  exploration_std: 0.01
+  learning_rate: lin_10.0
+  policy_kwargs:
+    initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
+      0.0, -1.2, -0.1, 0.0]
+
+# not tuned for this profile: the thesis file's entry
+Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: natural_rsm, n_trials: 16, exploration_std: 0.5, learning_rate: lin_2.0}
+
+# not tuned for this profile: the thesis file's entry
+Swimmer-v5: {n_timesteps: 500000.0, n_envs: 4, policy: LinearPolicy, estimator: natural_rsm, n_trials: 32, exploration_std: 0.1,
+  learning_rate: 1.0}
