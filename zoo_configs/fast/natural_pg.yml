@@ -22,7 +22,8 @@ Cannon0-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.5, scale_exploration: true}
 
-# not tuned for this profile: the thesis file's entry
+# The thesis file's entry: the adaptive rule did worse here (10 seeds: best -6700 against -2425 for this
+# decaying fixed-length step), the actuator noise hides the reversals it watches for.
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
@@ -76,7 +77,8 @@ Dart2-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2}
 
-# not tuned for this profile: the thesis file's entry
+# The thesis file's entry: the adaptive rule only matched it here (6 seeds: best 5.03 m with lr 10,
+# target 0.2, scaled exploration, against 5.04 m for this decaying 20-std step on seeds 0-4).
 Quadruped0-v0:
   n_timesteps: 600
   policy: ConstantPolicy
@@ -101,7 +103,7 @@ Quadruped1-v0:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
 
-# not tuned for this profile: the thesis file's entry
+# Step settings of rsm.yml's entry (not tuned separately for natural_sensor).
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
@@ -109,11 +111,13 @@ Quadruped2-v0:
   sensor_ridge: 1.0e-09
   sensor_penalty: 3.0e-05
   n_trials: 30
-  exploration_std: 0.01
-  learning_rate: lin_20.0
+  exploration_std: 0.02
+  learning_rate: 10.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2}
 
 # not tuned for this profile: the thesis file's entry
 Quadruped3-v0:
