@@ -3,7 +3,8 @@
 For REINFORCE's optimal baseline and for RSM, each step rule runs a small grid of step sizes from the
 same initial policy over the same seeds (the thesis's protocol: 5 trials per step, 30 steps), and the
 table gives the mean excess expected squared miss E[d^2] - E[d^2]* after the last step (exact, by
-quadrature). The last column compares the best plain step size with the best normalised one.
+quadrature). The last lines compare the best plain step size with the best normalised and the best
+adaptive one (``step_rule="adaptive"`` with its default settings and the exploration fixed).
 
 Usage: ``python benchmarks/step_rules.py [--seeds N] [--initial ANGLE SPEED]``.
 """
@@ -18,7 +19,11 @@ import envs  # noqa: F401  (registers the tasks)
 from envs.cannon import SIGMA_E, expected_score, optimal_policy, total_noise_cov
 from sb3_rsm import RSM, REINFORCE
 
-GRIDS = {"sgd": [1e-5, 3e-5, 1e-4, 2e-4, 3e-4, 5e-4], "normalized": [0.1, 0.25, 0.5, 1.0]}
+GRIDS = {
+    "sgd": [1e-5, 3e-5, 1e-4, 2e-4, 3e-4, 5e-4],
+    "normalized": [0.1, 0.25, 0.5, 1.0],
+    "adaptive": [0.5, 1.0, 2.0, 3.0],  # fixed exploration: the same objective as the other two rules
+}
 
 
 def final_excess(cls: type, estimator: str, rule: str, lr: float, initial: list[float], seeds: int) -> float:
@@ -45,8 +50,9 @@ def main() -> None:
         for rule, row in results.items():
             cells = "  ".join(f"{lr:g}: {value:8.0f}" for lr, value in row.items())
             print(f"  {estimator:8s} {rule:10s} {cells}")
-        ratio = min(results["sgd"].values()) / min(results["normalized"].values())
-        print(f"  {estimator:8s} best plain / best normalised excess: {ratio:.2f}")
+        for rule in ("normalized", "adaptive"):
+            ratio = min(results["sgd"].values()) / min(results[rule].values())
+            print(f"  {estimator:8s} best plain / best {rule} excess: {ratio:.2f}")
 
 
 if __name__ == "__main__":

@@ -114,8 +114,8 @@ def main() -> None:
         "mj_step: Python loop of mujoco.mj_step replaying the batch's trajectories (state set per trial, ctrl per step);\n"
         "rollout: the same steps in one mujoco.rollout call (C); batched: one BatchedRolloutVecEnv.step (1 thread);\n"
         "ratio = batched / mj_step (target <= 1.3), ratio/C = batched / rollout; dummy: DummyVecEnv.step;\n"
-        "speed-ups: 1 vs 2 threads, for the whole step (nthread=2: two threads taking small chunks from a queue, each\n"
-        "chunk planned, rolled out and read out by one thread) and for the rollout alone (MuJoCo's thread pool); target >= 1.8."
+        "speed-ups: 1 vs 2 threads, for the whole step (nthread=2: two chunks, each planned, rolled out and read out by\n"
+        "its own thread) and for the rollout alone (MuJoCo's thread pool); target >= 1.8."
     )
 
     if not args.skip_quadruped:

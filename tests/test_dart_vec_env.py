@@ -26,13 +26,12 @@ def assert_same_step(a: tuple, b: tuple) -> None:
 
 
 @pytest.mark.parametrize("env_id", ["Dart0-v0", "Dart1-v0", "Dart2-v0"])
-@pytest.mark.parametrize("nthread", [1, 2])
-def test_batched_equals_dummy(env_id: str, nthread: int) -> None:
+@pytest.mark.parametrize(("nthread", "chunks_per_thread"), [(1, 1), (2, 1), (2, 3)])
+def test_batched_equals_dummy(env_id: str, nthread: int, chunks_per_thread: int) -> None:
     n_envs = 5
     dummy = make_vec_env(env_id, n_envs=n_envs, seed=11)
-    batched = make_vec_env(
-        env_id, n_envs=n_envs, seed=11, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": nthread}
-    )
+    kwargs = {"nthread": nthread, "chunks_per_thread": chunks_per_thread}
+    batched = make_vec_env(env_id, n_envs=n_envs, seed=11, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs=kwargs)
     assert isinstance(batched, VecEnv) and batched.num_envs == n_envs
     np.testing.assert_array_equal(dummy.reset(), batched.reset())
     rng = np.random.default_rng(0)

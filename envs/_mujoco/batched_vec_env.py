@@ -47,19 +47,20 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 class BatchedRolloutVecEnv(DummyVecEnv):
     """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
 
-    With ``nthread`` = k > 1 the sub-environments are split into about ``chunks_per_thread`` * k contiguous
-    chunks, and k threads (the calling thread and k - 1 workers) take chunks from a shared queue: each plans its
-    chunk, rolls it out in one ``mujoco.rollout`` call (C, without the GIL) and reads it out (precompute, the
-    environments' own ``step`` and auto-reset). Several small chunks per thread let one thread's Python work
-    (which holds the GIL) overlap another's physics and leave only a short tail at the end of the step. The
-    environments are independent, so which thread steps which of them changes no result.
+    With ``nthread`` = k > 1 the sub-environments are split into ``chunks_per_thread`` * k contiguous chunks,
+    and k threads (the calling thread and k - 1 workers) take chunks from a shared queue: each plans its chunk,
+    rolls it out in one ``mujoco.rollout`` call (C, without the GIL) and reads it out (precompute, the
+    environments' own ``step`` and auto-reset), so one thread's Python work (which holds the GIL) overlaps
+    another's physics. One chunk per thread is the default: on the dart tasks the vectorised planning and
+    read-out cost more per trial in small chunks than the finer overlap saves (``benchmarks/trials.py``).
+    The environments are independent, so which thread steps which of them changes no result.
 
     :param env_fns: functions that each create a (wrapped) ``SegmentMujocoEnv``.
     :param nthread: threads (0 or 1: one rollout call on the calling thread).
-    :param chunks_per_thread: chunks per thread when ``nthread`` > 1 (at most one environment per chunk).
+    :param chunks_per_thread: chunks per thread when ``nthread`` > 1 (at least one environment per chunk).
     """
 
-    def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1, chunks_per_thread: int = 3) -> None:
+    def __init__(self, env_fns: list[Callable[[], gym.Env]], nthread: int = 1, chunks_per_thread: int = 1) -> None:
         super().__init__(env_fns)
         self.tasks: list[SegmentMujocoEnv] = [env.unwrapped for env in self.envs]  # type: ignore[misc]
         for task in self.tasks:
