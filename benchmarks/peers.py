@@ -517,6 +517,47 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+SUMMARY_COLUMNS = (("fast", "sb3-rsm fast"), ("rsm", "sb3-rsm thesis"), ("ars", "ARS"), ("cma", "CMA-ES"), ("ppo", "PPO"))
+
+
+def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
+    """One row per task: each column's best configuration by mean final score, as ``final ± CI [trials to target]``.
+
+    The target is the task's start plus 90 % of the best final mean's gain (the same as in the task tables); a
+    column's trials are the median over its seeds that reached the target (``-`` when fewer than half did).
+    """
+    lines = ["| task | " + " | ".join(name for _, name in SUMMARY_COLUMNS) + " | best |",
+             "|---|" + "---|" * (len(SUMMARY_COLUMNS) + 1)]
+    for task in (t for t in tasks if t in groups):
+        task_groups = groups[task]
+        best: dict[str, tuple[float, str]] = {}
+        for label, g in task_groups.items():
+            column = label.split(":", 1)[0] if ":" in label else g["method"]
+            final = float(np.nanmean(g["curves"][:, -1]))
+            if column not in best or final > best[column][0]:
+                best[column] = (final, label)
+        first = next(iter(task_groups.values()))
+        trials = np.array(first["trials"])
+        start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
+        top = max(best.values())
+        target = start + 0.9 * (top[0] - start)
+        cells = []
+        for column, _ in SUMMARY_COLUMNS:
+            if column not in best:
+                cells.append("= thesis" if column == "fast" and "rsm" in best else "n/a")
+                continue
+            g = task_groups[best[column][1]]
+            reach = [trials[np.nonzero(np.nan_to_num(c, nan=-np.inf) >= target)[0][0]]
+                     for c in g["curves"] if (np.nan_to_num(c, nan=-np.inf) >= target).any()]
+            when = f"{int(np.median(reach))}" if 2 * len(reach) >= len(g["curves"]) else "-"
+            cell = f"{_fmt(*ci95(g['curves'][:, -1]))} [{when}]"
+            cells.append(f"**{cell}**" if best[column] == top else cell)
+        lines.append(f"| {task} | " + " | ".join(cells) + f" | {display(top[1])} |")
+    lines += ["", "Final score of the policy mean after the whole budget, mean ± 95 % CI over seeds, [median trials to reach "
+              "start + 90 % of the best column's gain]; each column shows its best configuration."]
+    return "\n".join(lines)
+
+
 def plot_task(task: str, groups: dict[str, dict], path: Path) -> None:
     import matplotlib
 
@@ -605,6 +646,7 @@ def main(argv: list[str] | None = None) -> None:
         header = f" ({seeds} seeds; wall time {wall / 60:.1f} min on {args.workers} workers)\n"
     groups = group_runs(results)
     sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip() + header]
+    sections.append(summary_table(tasks, groups))
     for task in tasks:
         if task in groups:
             sections.append(task_table(task, groups[task]))
