@@ -89,11 +89,14 @@ def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
         if env_id not in THESIS_TASKS:
             continue
         trials, steps = next(v for k, v in THESIS_PROTOCOL.items() if env_id.startswith(k))
-        decisions = 10 if entry.get("resample") == "step" else 1
+        multi_decision = env_id in ("Quadruped1-v0", "Quadruped3-v0")  # 10 environment steps per trial
         assert entry["n_trials"] == trials, env_id
-        assert entry["n_timesteps"] == trials * steps * decisions, env_id
+        assert entry["n_timesteps"] == trials * steps * (10 if multi_decision else 1), env_id
         assert entry["policy"] == "ConstantPolicy", env_id  # the action is the trial's plan
-        assert (entry.get("resample") == "step") == (env_id in ("Quadruped1-v0", "Quadruped3-v0")), env_id
+        if profile == "thesis":  # the time-variant estimators: a new draw per decision
+            assert (entry.get("resample") == "step") == multi_decision, env_id
+        else:  # the fast profile may keep one draw per trial
+            assert entry.get("resample", "trial") == "trial" or multi_decision, env_id
         sensors = gym.make(env_id).unwrapped.sensor_dim > 0
         estimator = entry.get("estimator", ALGOS[algo].default_estimator)
         assert sensors or "sensor" not in estimator, f"{algo} {env_id}: {estimator} needs sensors"

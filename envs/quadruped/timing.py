@@ -65,13 +65,16 @@ def time_trials(variant: int = 0, n_trials: int = 20, sensor_encoding: str = "fe
     return {"env_ms": env_ms, "mj_step_ms": step_ms, "rollout_ms": rollout_ms, "ratio": env_ms / step_ms}
 
 
-def time_batched_trials(variant: int = 0, n_envs: int = 8, n_trials: int = 4, nthread: int = 1) -> float:
+def time_batched_trials(
+    variant: int = 0, n_envs: int = 8, n_trials: int = 4, nthread: int = 1, chunks_per_thread: int = 1
+) -> float:
     """Milliseconds per trial through :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv`.
 
     :param variant: 0..3.
     :param n_envs: sub-environments (trials simulated per rollout call).
     :param n_trials: trials per sub-environment timed.
     :param nthread: rollout threads.
+    :param chunks_per_thread: chunks each thread takes from the queue per step.
     """
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -83,7 +86,7 @@ def time_batched_trials(variant: int = 0, n_envs: int = 8, n_trials: int = 4, nt
         seed=0,
         env_kwargs={"variant": variant, "record_streams": False},
         vec_env_cls=BatchedRolloutVecEnv,
-        vec_env_kwargs={"nthread": nthread},
+        vec_env_kwargs={"nthread": nthread, "chunks_per_thread": chunks_per_thread},
     )
     n_decisions = venv.get_attr("n_decisions")[0]
     actions = np.tile(default_action(), (n_envs, 1))

@@ -90,7 +90,7 @@ Quadruped0-v0:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
 
-# not tuned for this profile: the thesis file's entry
+# The thesis file's entry: with one draw per trial the natural gradient's Fisher matrix needs n_trials >= d = 24.
 Quadruped1-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
@@ -119,7 +119,7 @@ Quadruped2-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2}
 
-# not tuned for this profile: the thesis file's entry
+# The thesis file's entry: with one draw per trial the natural gradient's Fisher matrix needs n_trials >= d = 24.
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy

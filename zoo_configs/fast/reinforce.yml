@@ -89,27 +89,32 @@ Quadruped0-v0:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
 
-# not tuned for this profile: the thesis file's entry
+# One draw per trial (the same plan in all 10 segments) instead of one per segment. Measured (6 seeds, 400
+# trials): final 4.88 m (worst 4.34), against 4.26 m with a draw per segment (same rule) and 4.12 m with the
+# thesis file's decaying step and a draw per trial.
 Quadruped1-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 20
-  resample: step
+  resample: trial
   exploration_std: 0.01
-  learning_rate: lin_10.0
+  learning_rate: 20.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2, scale_exploration: true}
 
-# Measured (6 seeds, 600 trials, 20 evaluation episodes): final 3.43 m (median 3.51, worst 2.95), against 2.7 m
-# with the thesis's exploration of 0.01 (same rule); a wider exploration lifts the gradient above the actuator noise.
+# Measured (6 seeds, 600 trials, 20 evaluation episodes): final 3.52 m (median 3.56, worst 3.21), against 3.43 m
+# with exploration 0.02 and 2.7 m with the thesis's 0.01 (same rule): a wider exploration lifts the gradient above
+# the actuator noise.
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 30
-  exploration_std: 0.02
+  exploration_std: 0.03
   learning_rate: 10.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
@@ -117,18 +122,21 @@ Quadruped2-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2}
 
-# not tuned for this profile: the thesis file's entry
+# One draw per trial, exploration 0.03. Measured (6 seeds, 400 trials): final 3.36 m (worst 2.75), against
+# 2.54 m with a draw per segment and exploration 0.02.
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 20
-  resample: step
-  exploration_std: 0.01
-  learning_rate: lin_10.0
+  resample: trial
+  exploration_std: 0.03
+  learning_rate: 10.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2}
 
 # not tuned for this profile: the thesis file's entry
 Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: baseline, n_trials: 16, exploration_std: 0.5, learning_rate: lin_2.0}

@@ -89,18 +89,20 @@ Quadruped0-v0:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
 
-# not tuned for this profile: the thesis file's entry
+# Step settings of reinforce.yml's entry (not tuned separately for this estimator).
 Quadruped1-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: rsm
   n_trials: 20
-  resample: step
+  resample: trial
   exploration_std: 0.01
-  learning_rate: lin_10.0
+  learning_rate: 20.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2, scale_exploration: true}
 
 # Measured (6 seeds): final 2.60 m (worst 2.20); the baseline estimator (reinforce.yml) does better here (3.43 m):
 # the foot-force encoding explains little of the noise (see envs/quadruped) and costs regression variance.
@@ -118,19 +120,21 @@ Quadruped2-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2}
 
-# not tuned for this profile: the thesis file's entry
+# Step settings of reinforce.yml's entry (not tuned separately for this estimator).
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: rsm_sensor
   sensor_penalty: 1.0
   n_trials: 20
-  resample: step
-  exploration_std: 0.01
-  learning_rate: lin_10.0
+  resample: trial
+  exploration_std: 0.03
+  learning_rate: 10.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2}
 
 # not tuned for this profile: the thesis file's entry
 Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: rsm, n_trials: 16, exploration_std: 0.5, learning_rate: lin_2.0}
