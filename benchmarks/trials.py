@@ -126,17 +126,23 @@ def benchmark_quadruped(n_trials: int = 16) -> None:
     from envs.quadruped.timing import time_batched_trials, time_trials
 
     print(f"\nQuadruped: ms per 3-s trial (best of 3 rounds of {n_trials} trials)")
-    print(f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'batched 2t':>12}{'speed-up':>10}")
+    print(f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'2t, 1 chunk':>13}{'speed-up':>10}"
+          f"{'2t, 2 chunks':>14}{'speed-up':>10}")
     for variant in range(4):
         single = min((time_trials(variant, n_trials) for _ in range(3)), key=lambda t: t["env_ms"])
-        batched = {n: min(time_batched_trials(variant, n_envs=8, n_trials=2, nthread=n) for _ in range(3)) for n in (1, 2)}
+        batched = {
+            (n, c): min(time_batched_trials(variant, 8, 2, nthread=n, chunks_per_thread=c) for _ in range(3))
+            for n, c in ((1, 1), (2, 1), (2, 2))
+        }
+        one = batched[1, 1]
         print(
             f"{f'Quadruped{variant}-v0':<15}{single['env_ms']:>8.2f}{single['mj_step_ms']:>9.2f}{single['ratio']:>7.2f}"
-            f"{batched[1]:>9.2f}{batched[2]:>12.2f}{batched[1] / batched[2]:>10.2f}"
+            f"{one:>9.2f}{batched[2, 1]:>13.2f}{one / batched[2, 1]:>10.2f}{batched[2, 2]:>14.2f}{one / batched[2, 2]:>10.2f}"
         )
     print(
         "env: reset + steps of one QuadrupedEnv; mj_step: raw replay of the same controls; ratio = env / mj_step\n"
-        "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv over 8 trials, 1 and 2 threads."
+        "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv over 8 trials, 1 and 2 threads\n"
+        "(chunks_per_thread 1 or 2: with two chunks per thread one thread's read-out overlaps the other's physics)."
     )
 
 
