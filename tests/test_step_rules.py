@@ -75,3 +75,32 @@ def test_adaptive_scaled_steps_settle_on_the_noise_free_optimum():
         miss[rule] = np.sqrt(-np.median(scores))
     print(f"median miss after 150 trials: {miss}")
     assert miss["adaptive"] < 0.1 < 1.0 < miss["normalized"]
+
+
+def _zoo_model(algo: str, env_id: str, profile: str, seed: int):
+    import yaml
+
+    from sb3_rsm import ALGOS
+    from sb3_rsm.zoo import config_file, learning_rate_from_config
+
+    cfg = dict(yaml.safe_load(config_file(algo, profile).read_text())[env_id])
+    n_timesteps, policy = int(float(cfg.pop("n_timesteps"))), cfg.pop("policy")
+    cfg["learning_rate"] = learning_rate_from_config(cfg["learning_rate"])
+    return ALGOS[algo](policy, env_id, seed=seed, **cfg).learn(n_timesteps)
+
+
+def test_fast_profile_lands_the_dart_far_closer_than_the_thesis_protocol():
+    """Dart0 (noise-free), RSM, 30 updates of 12 trials: the fast profile's adaptive, exploration-scaling steps
+    leave a squared miss orders of magnitude below the thesis protocol's fixed-exploration steps."""
+    import gymnasium as gym
+
+    env = gym.make("Dart0-v0")
+
+    def miss2(model) -> float:
+        env.reset(seed=0)
+        return -float(env.step(model.policy.mean.astype(np.float32))[1])
+
+    fast = [miss2(_zoo_model("rsm", "Dart0-v0", "fast", seed)) for seed in range(3)]
+    thesis = [miss2(_zoo_model("rsm", "Dart0-v0", "thesis", seed)) for seed in range(3)]
+    print(f"Dart0 squared miss after 360 trials: fast {fast}, thesis {thesis}")
+    assert max(fast) < 1e-7 and np.median(thesis) > 100 * np.median(fast)
