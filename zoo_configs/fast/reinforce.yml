@@ -2,7 +2,8 @@
 #   python -m sb3_rsm.zoo train --algo reinforce --env Dart0-v0 --conf-file zoo_configs/fast/reinforce.yml
 #
 # Same tasks, estimators, trials per step and budgets as the thesis-protocol file ../reinforce.yml; what
-# changes is the step rule: step_rule "adaptive" (sb3_rsm.common.step_rules.StepLengthAdaptation) starts
+# changes is the step rule (and, where a note says so, the exploration std or one draw per trial instead of
+# one per segment): step_rule "adaptive" (sb3_rsm.common.step_rules.StepLengthAdaptation) starts
 # at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
