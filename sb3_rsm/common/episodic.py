@@ -305,11 +305,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         std = self.policy.exploration_std
         old_theta = self.policy.mean
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
-        if self.step_length is not None:
-            before = self.step_length.multiplier
-            after = self.step_length.update(direction / std)
-            # the exploration already carries the old multiplier when it is scaled too
-            direction = direction * (after / before if self.step_length.scale_exploration else after)
+        direction, exploration_factor = self._adapt_step_length(direction, std)
         self._update_learning_rate(self.policy.optimizer)
         self.policy.optimizer.zero_grad()
         for param, grad in zip(self.policy.controller.parameters(), self._unflatten_list(-direction), strict=True):
@@ -322,11 +318,25 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.policy.set_mean(old_theta + step)
         if self.std_learning_rate > 0:
             self._adapt_exploration(psi, rewards)
-        if self.step_length is not None and self.step_length.scale_exploration:
-            self.policy.set_exploration_std(std * (after / before))
+        if exploration_factor != 1.0:
+            self.policy.set_exploration_std(std * exploration_factor)
         self._n_updates += 1
         self._n_trials_total += self.trial_buffer.size
         self._log_update(stats, direction, step, std)
+
+    def _adapt_step_length(self, direction: np.ndarray, std: np.ndarray) -> tuple[np.ndarray, float]:
+        """The ``"adaptive"`` rule: the unit step times its multiplier, and the factor for the exploration std.
+
+        With ``scale_exploration`` the current std already carries the previous multiplier, so the step and
+        the exploration both change by the ratio of the new multiplier to the old one.
+        """
+        if self.step_length is None:
+            return direction, 1.0
+        before = self.step_length.multiplier
+        after = self.step_length.update(direction / std)
+        if self.step_length.scale_exploration:
+            return direction * (after / before), after / before
+        return direction * after, 1.0
 
     def _unflatten_list(self, vector: np.ndarray) -> list[th.Tensor]:
         tensors, start = [], 0
