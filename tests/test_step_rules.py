@@ -18,6 +18,8 @@ def test_agreeing_steps_lengthen_and_reversals_shorten():
     assert adapt.update(u) == pytest.approx(np.exp(0.5 * 0.9))
     assert adapt.update(-u) == pytest.approx(np.exp(0.5 * 0.9 - 0.5 * 1.1))
     assert adapt.update(np.zeros(2)) == pytest.approx(np.exp(-0.1))  # a zero step changes nothing
+    assert adapt.update(np.array([np.nan, 1.0])) == pytest.approx(np.exp(-0.1))  # nor does a non-finite one
+    assert np.all(np.isfinite(adapt.path))
 
 
 def test_noise_alone_shrinks_the_step():

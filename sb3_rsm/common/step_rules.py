@@ -45,8 +45,8 @@ class StepLengthAdaptation:
     """The step-length multiplier of ``step_rule="adaptive"``.
 
     Each update's unit step u_k (in z = theta / std) is compared with the smoothed path of the
-    previous ones, p_k = (1 - c) p_{k-1} + c u_k: the log-multiplier moves by ``rate`` times the
-    cosine between u_k and p_{k-1}, minus ``target``. Agreeing steps (cosine near 1) lengthen the
+    previous ones, p_k = (1 - c) p_{k-1} + c u_k: the log-multiplier moves by
+    ``rate * (cos(u_k, p_{k-1}) - target)``. Agreeing steps (cosine near 1) lengthen the
     step, reversals (near -1, an overshoot) shorten it, and directions dominated by estimation noise
     (near 0) make it drift down by ``rate * target`` per update, so that noise alone shrinks it.
 
@@ -77,7 +77,7 @@ class StepLengthAdaptation:
     def update(self, unit_step: np.ndarray) -> float:
         """Fold in this update's unit step (z coordinates) and return the multiplier to apply to it."""
         norm = float(np.linalg.norm(unit_step))
-        if norm == 0:
+        if norm == 0 or not np.isfinite(norm):  # no step (or a non-finite one, which the update skips)
             return self.multiplier
         if self.path is not None:
             path_norm = float(np.linalg.norm(self.path))
