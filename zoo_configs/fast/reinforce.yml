@@ -63,19 +63,20 @@ Dart1-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2}
 
-# Measured (10 seeds): final -0.036 (median -0.027, worst -0.12), thesis file -0.13. A wider exploration
-# (0.02 rad) lifts the gradient above the release-time noise; target < 0 lets the step grow until throws miss the board.
+# Measured (10 seeds): final -0.030 (median -0.028, worst -0.039), thesis file -0.13; with exploration 0.02
+# -0.029 to -0.039 (worst -0.07 to -0.14). A wider exploration lifts the gradient above the release-time noise;
+# target < 0 lets the step grow until throws miss the board.
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 12
-  exploration_std: 0.02
-  learning_rate: 2.0
+  exploration_std: 0.03
+  learning_rate: 1.5
   policy_kwargs:
     initial_mean: [0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23]
   step_rule: adaptive
-  step_rule_kwargs: {target: 0.2}
+  step_rule_kwargs: {target: 0.1}
 
 # The thesis file's entry: the adaptive rule only matched it here (6 seeds: best 5.03 m with lr 10,
 # target 0.2, scaled exploration, against 5.04 m for this decaying 20-std step on seeds 0-4).
