@@ -100,12 +100,9 @@ def default_out() -> Path:
 # Task set-up: configs, budgets, evaluation
 # ---------------------------------------------------------------------------------------------------------------------
 def zoo_config(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
-    import yaml
+    from sb3_rsm.zoo import zoo_entry
 
-    from sb3_rsm.zoo import config_file
-
-    with open(config_file(algo, profile)) as f:
-        return dict(yaml.safe_load(f)[env_id])
+    return zoo_entry(algo, env_id, profile)
 
 
 def steps_per_trial(env_id: str) -> int:
@@ -235,25 +232,14 @@ def _snapshot_callback(snaps: list, get_mean, per_trial: int):
 
 
 def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
-    from stable_baselines3.common.env_util import make_vec_env
-
-    import envs  # noqa: F401
-    from sb3_rsm import ALGOS
-    from sb3_rsm.zoo import learning_rate_from_config
+    from sb3_rsm.zoo import model_from_config
 
     profile, algo = job.method.split(":", 1)
-    cfg = zoo_config(algo, job.task, "thesis" if profile == "rsm" else profile)
-    for key in ("n_timesteps", "normalize", "frame_stack"):
-        cfg.pop(key, None)
-    policy = cfg.pop("policy")
-    n_envs = int(cfg.pop("n_envs", 1))
-    cfg["learning_rate"] = learning_rate_from_config(cfg.get("learning_rate", 1.0))
-    env = make_vec_env(job.task, n_envs=n_envs, seed=job.seed)
-    model = ALGOS[algo](policy, env, seed=job.seed, verbose=0, **cfg)
+    model, _ = model_from_config(algo, job.task, "thesis" if profile == "rsm" else profile, seed=job.seed, verbose=0)
     per = steps_per_trial(job.task)
     model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, lambda m: m.policy.mean, per))
     snaps.append((model.num_timesteps // per, model.policy.mean))
-    env.close()
+    model.env.close()
 
 
 def _run_ars(job: Job, n_trials_budget: int, snaps: list) -> None:
@@ -273,7 +259,9 @@ def _run_ars(job: Job, n_trials_budget: int, snaps: list) -> None:
         std = info["std"]
         env = make_vec_env(lambda: scaled_plan_env(job.task, std), n_envs=1, seed=job.seed)
         n_delta = max(1, info["n"] // 2)
-        model = ARS("LinearPolicy", env, n_delta=n_delta, n_top=n_delta, zero_policy=False, seed=job.seed, verbose=0, **job.config)
+        model = ARS(
+            "LinearPolicy", env, n_delta=n_delta, n_top=n_delta, zero_policy=False, seed=job.seed, verbose=0, **job.config
+        )
         z0 = info["initial"] / std
         model.policy.load_from_vector(z0.astype(np.float32))
         model.weights = th.as_tensor(z0, dtype=model.weights.dtype, device=model.device)
@@ -292,8 +280,20 @@ def _run_ppo(job: Job, n_trials_budget: int, snaps: list) -> None:
     std, n = info["std"], info["n"]
     env = make_vec_env(lambda: scaled_plan_env(job.task, std), n_envs=1, seed=job.seed)
     per = steps_per_trial(job.task)
-    model = PPO("MlpPolicy", env, n_steps=n * per, batch_size=n * per, n_epochs=5, gamma=1.0, gae_lambda=1.0, ent_coef=0.0,
-                seed=job.seed, verbose=0, device="cpu", **job.config)
+    model = PPO(
+        "MlpPolicy",
+        env,
+        n_steps=n * per,
+        batch_size=n * per,
+        n_epochs=5,
+        gamma=1.0,
+        gae_lambda=1.0,
+        ent_coef=0.0,
+        seed=job.seed,
+        verbose=0,
+        device="cpu",
+        **job.config,
+    )
     with th.no_grad():
         model.policy.action_net.weight.zero_()
         model.policy.action_net.bias.copy_(th.as_tensor(info["initial"] / std))
@@ -368,7 +368,7 @@ def run_job(job: Job) -> dict[str, Any]:
     error = None
     try:
         runner(job, n_budget, snaps)
-    except Exception as exc:  # noqa: BLE001  (reported per run, the benchmark goes on)
+    except Exception as exc:  # reported per run, the benchmark goes on
         error = f"{type(exc).__name__}: {exc}"
     grid = np.unique(np.round(np.linspace(0, n_budget, N_GRID + 1)).astype(int))
     evaluate = Evaluator(job.task)
@@ -384,9 +384,19 @@ def run_job(job: Job) -> dict[str, Any]:
             cache[i] = evaluate(snaps[i][1])
         curve.append(cache[i])
         thesis.append(evaluate.thesis(snaps[i][1]) if evaluate.thesis else math.nan)
-    return dict(task=job.task, method=job.method, label=job.label, config=job.config, seed=job.seed,
-                trials=grid.tolist(), score=curve, score_thesis=thesis, trials_used=int(snaps[-1][0]) if snaps else 0,
-                seconds=time.perf_counter() - start, error=error)
+    return dict(
+        task=job.task,
+        method=job.method,
+        label=job.label,
+        config=job.config,
+        seed=job.seed,
+        trials=grid.tolist(),
+        score=curve,
+        score_thesis=thesis,
+        trials_used=int(snaps[-1][0]) if snaps else 0,
+        seconds=time.perf_counter() - start,
+        error=error,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------------------
@@ -430,7 +440,8 @@ def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
     """task -> label -> {method, trials, curves (seeds x grid)}."""
     out: dict[str, dict[str, dict]] = {}
     for r in results:
-        g = out.setdefault(r["task"], {}).setdefault(r["label"], dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[]))
+        empty = dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[])
+        g = out.setdefault(r["task"], {}).setdefault(r["label"], empty)
         g["curves"].append(r["score"])
         g["thesis"].append(r.get("score_thesis", [math.nan] * len(r["score"])))
         if r["error"]:
@@ -450,7 +461,7 @@ def display(label: str) -> str:
     """``rsm:reinforce`` -> ``sb3-rsm reinforce (thesis)``, ``fast:rsm`` -> ``sb3-rsm rsm (fast)``."""
     for prefix, profile in (("rsm:", "thesis"), ("fast:", "fast")):
         if label.startswith(prefix):
-            return f"sb3-rsm {label[len(prefix):]} ({profile})"
+            return f"sb3-rsm {label[len(prefix) :]} ({profile})"
     return label
 
 
@@ -488,13 +499,14 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     lines = [
         f"### {task} (budget {n_budget} trials; start {start:.4g})",
         "",
-        "| method | " + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
+        "| method | "
+        + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
         + f" | trials to {target:.4g} (median, seeds reaching) | seeds |"
         + (" V with the thesis's Sigma_e, after 100 % |" if thesis else ""),
         "|---|" + "---|" * (len(cols) + 2 + thesis),
     ]
     winner = max(rows, key=lambda r: float(np.nanmean(groups[r[1]]["curves"][:, -1])))[1]
-    for fam, label in rows:
+    for _, label in rows:
         g = groups[label]
         cells = [_fmt(*ci95(g["curves"][:, c])) for c in cols]
         reach = []
@@ -512,8 +524,10 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
         extra = f" {_fmt(*ci95(g['thesis'][:, -1]))} |" if thesis else ""
         lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |" + extra)
     lines.append("")
-    lines.append(f"Winner by mean final score: {display(winner)}. Target = start + 90 % of the best "
-                 "final mean's gain; ± = 95 % CI half-width over seeds (t distribution).")
+    lines.append(
+        f"Winner by mean final score: {display(winner)}. Target = start + 90 % of the best "
+        "final mean's gain; ± = 95 % CI half-width over seeds (t distribution)."
+    )
     return "\n".join(lines)
 
 
@@ -526,8 +540,10 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
     The target is the task's start plus 90 % of the best final mean's gain (the same as in the task tables); a
     column's trials are the median over its seeds that reached the target (``-`` when fewer than half did).
     """
-    lines = ["| task | " + " | ".join(name for _, name in SUMMARY_COLUMNS) + " | best |",
-             "|---|" + "---|" * (len(SUMMARY_COLUMNS) + 1)]
+    lines = [
+        "| task | " + " | ".join(name for _, name in SUMMARY_COLUMNS) + " | best |",
+        "|---|" + "---|" * (len(SUMMARY_COLUMNS) + 1),
+    ]
     for task in (t for t in tasks if t in groups):
         task_groups = groups[task]
         best: dict[str, tuple[float, str]] = {}
@@ -547,14 +563,20 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
                 cells.append("= thesis" if column == "fast" and "rsm" in best else "n/a")
                 continue
             g = task_groups[best[column][1]]
-            reach = [trials[np.nonzero(np.nan_to_num(c, nan=-np.inf) >= target)[0][0]]
-                     for c in g["curves"] if (np.nan_to_num(c, nan=-np.inf) >= target).any()]
+            reach = [
+                trials[np.nonzero(np.nan_to_num(c, nan=-np.inf) >= target)[0][0]]
+                for c in g["curves"]
+                if (np.nan_to_num(c, nan=-np.inf) >= target).any()
+            ]
             when = f"{int(np.median(reach))}" if 2 * len(reach) >= len(g["curves"]) else "-"
             cell = f"{_fmt(*ci95(g['curves'][:, -1]))} [{when}]"
             cells.append(f"**{cell}**" if best[column] == top else cell)
         lines.append(f"| {task} | " + " | ".join(cells) + f" | {display(top[1])} |")
-    lines += ["", "Final score of the policy mean after the whole budget, mean ± 95 % CI over seeds, [median trials to reach "
-              "start + 90 % of the best column's gain]; each column shows its best configuration."]
+    lines += [
+        "",
+        "Final score of the policy mean after the whole budget, mean ± 95 % CI over seeds, [median trials to reach "
+        "start + 90 % of the best column's gain]; each column shows its best configuration.",
+    ]
     return "\n".join(lines)
 
 
@@ -616,12 +638,20 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the thesis's tasks {THESIS_TASKS}")
     parser.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 5; --quick 3)")
-    parser.add_argument("--methods", nargs="+", default=["fast", "rsm", "ars", "cma", "ppo"],
-                        choices=["fast", "rsm", "ars", "cma", "ppo"],
-                        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/")
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        default=["fast", "rsm", "ars", "cma", "ppo"],
+        choices=["fast", "rsm", "ars", "cma", "ppo"],
+        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/",
+    )
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--grid", choices=["full", "first"], default="full",
-                        help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)")
+    parser.add_argument(
+        "--grid",
+        choices=["full", "first"],
+        default="full",
+        help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)",
+    )
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
     parser.add_argument("--report-only", action="store_true", help="redo the tables and plots from OUT/peers_raw.json")

@@ -126,8 +126,10 @@ def benchmark_quadruped(n_trials: int = 16) -> None:
     from envs.quadruped.timing import time_batched_trials, time_trials
 
     print(f"\nQuadruped: ms per 3-s trial (best of 3 rounds of {n_trials} trials)")
-    print(f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'2t, 1 chunk':>13}{'speed-up':>10}"
-          f"{'2t, 2 chunks':>14}{'speed-up':>10}")
+    print(
+        f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'2t, 1 chunk':>13}{'speed-up':>10}"
+        f"{'2t, 2 chunks':>14}{'speed-up':>10}"
+    )
     for variant in range(4):
         single = min((time_trials(variant, n_trials) for _ in range(3)), key=lambda t: t["env_ms"])
         batched = {

@@ -312,3 +312,5 @@ def test_non_symmetric_psi_cov_is_rejected():
     with pytest.raises(ValueError, match="psi_cov must be symmetric"):
         estimate("natural_rsm", psi, rewards, np.array([[1.0, 0.5], [0.0, 1.0]]))
     estimate("natural_rsm", psi, rewards, np.array([[1.0, 0.5], [0.5, 1.0]]))
+    # rounding noise against an exact zero (a covariance computed by a subtraction) is still symmetric
+    estimate("natural_rsm", psi, rewards, np.array([[1.0, 1e-17], [0.0, 1.0]]))

@@ -32,7 +32,8 @@ def test_tiny_budget_runs_table_and_plot(tmp_path):
         assert all(math.isfinite(s) for s in r["score"])
     groups = peers.group_runs(results)
     table = peers.task_table("Cannon0-v0", groups["Cannon0-v0"])
-    assert "best sb3-rsm" in table and "(thesis)" in table and "reinforce (fast)" in table and "ars(" in table and "cma(" in table and "ppo(" in table
+    assert "best sb3-rsm" in table and "(thesis)" in table and "reinforce (fast)" in table
+    assert "ars(" in table and "cma(" in table and "ppo(" in table
     summary = peers.summary_table(["Cannon0-v0"], groups).splitlines()
     assert summary[0].startswith("| task | sb3-rsm fast | sb3-rsm thesis | ARS | CMA-ES | PPO |")
     assert summary[2].startswith("| Cannon0-v0 |") and summary[2].count("**") == 2  # one winner, in bold

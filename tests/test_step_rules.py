@@ -51,8 +51,15 @@ def test_adaptive_direction_is_the_normalized_one():
 
 def _cannon0(step_rule: str, seed: int, **kwargs) -> REINFORCE:
     model = REINFORCE(
-        "ConstantPolicy", "Cannon0-v0", estimator="baseline", n_trials=5, exploration_std=[1.0, 2.0],
-        step_rule=step_rule, policy_kwargs=dict(initial_mean=[35.0, 90.0]), seed=seed, **kwargs,
+        "ConstantPolicy",
+        "Cannon0-v0",
+        estimator="baseline",
+        n_trials=5,
+        exploration_std=[1.0, 2.0],
+        step_rule=step_rule,
+        policy_kwargs=dict(initial_mean=[35.0, 90.0]),
+        seed=seed,
+        **kwargs,
     )
     return model.learn(150)
 
@@ -80,15 +87,10 @@ def test_adaptive_scaled_steps_settle_on_the_noise_free_optimum():
 
 
 def _zoo_model(algo: str, env_id: str, profile: str, seed: int):
-    import yaml
+    from sb3_rsm.zoo import model_from_config
 
-    from sb3_rsm import ALGOS
-    from sb3_rsm.zoo import config_file, learning_rate_from_config
-
-    cfg = dict(yaml.safe_load(config_file(algo, profile).read_text())[env_id])
-    n_timesteps, policy = int(float(cfg.pop("n_timesteps"))), cfg.pop("policy")
-    cfg["learning_rate"] = learning_rate_from_config(cfg["learning_rate"])
-    return ALGOS[algo](policy, env_id, seed=seed, **cfg).learn(n_timesteps)
+    model, n_timesteps = model_from_config(algo, env_id, profile, seed=seed)
+    return model.learn(n_timesteps)
 
 
 def test_fast_profile_lands_the_dart_far_closer_than_the_thesis_protocol():

@@ -149,13 +149,11 @@ class EpisodicPolicy(BasePolicy):
         return nn.utils.parameters_to_vector(self.controller.parameters()).detach().cpu().numpy().copy()
 
     def set_mean(self, theta: np.ndarray) -> None:
-        """Copy ``theta`` into the controller's parameters (never sharing the caller's memory)."""
-        vector = th.tensor(np.asarray(theta, dtype=np.float64).reshape(-1), device=self.device)
-        with th.no_grad():
-            start = 0
-            for param in self.controller.parameters():
-                param.copy_(vector[start : start + param.numel()].view_as(param))
-                start += param.numel()
+        """Copy ``theta`` into the controller's parameters (``th.tensor`` copies: never the caller's memory)."""
+        theta = np.asarray(theta, dtype=np.float64).reshape(-1)
+        if theta.size != self.n_params:
+            raise ValueError(f"theta must have {self.n_params} entries, got {theta.size}")
+        nn.utils.vector_to_parameters(th.tensor(theta, device=self.device), self.controller.parameters())
 
     @property
     def exploration_std(self) -> np.ndarray:

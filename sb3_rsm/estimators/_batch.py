@@ -106,7 +106,8 @@ def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | 
     cov_arr = _as_float_array("psi_cov", psi_cov, (2, 4), "(d, d) or (n, T, d, d)")
     if cov_arr.shape not in ((d, d), (n, T, d, d)):
         raise ValueError(f"psi_cov must have shape {(d, d)} or {(n, T, d, d)} to match psi, got {cov_arr.shape}")
-    if not np.allclose(cov_arr, np.swapaxes(cov_arr, -1, -2), rtol=1e-10, atol=0.0):
+    # relative to the matrix's scale: a covariance from a subtraction has rounding noise where its mirror is 0
+    if not np.allclose(cov_arr, np.swapaxes(cov_arr, -1, -2), rtol=1e-10, atol=1e-10 * float(np.abs(cov_arr).max())):
         raise ValueError("psi_cov must be symmetric (a covariance matrix of the eligibilities)")
     if sensors is None:
         sensors_arr = np.zeros((n, 0))

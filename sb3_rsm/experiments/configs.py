@@ -30,11 +30,10 @@ import yaml
 
 from sb3_rsm import ALGOS
 from sb3_rsm.experiments.registry import Cell
+from sb3_rsm.zoo import CONFIG_DIR  # the thesis-protocol files, zoo_configs/<algo>.yml
 
 __all__ = ["CONFIG_DIR", "ResolvedConfig", "algo_for", "default_hyperparameters", "resolve"]
 
-#: ``zoo_configs/`` at the top of the checkout (the project is installed editable)
-CONFIG_DIR: Path = Path(__file__).resolve().parents[2] / "zoo_configs"
 
 # rl-zoo3 keys that are not constructor arguments, or that the protocol fixes
 _PROTOCOL_KEYS = {"n_timesteps", "policy", "estimator", "n_trials", "resample", "n_envs"}

@@ -45,10 +45,15 @@ class CostEstimate:
         return seconds / max(workers, 1) / 3600.0
 
 
+def _finite_seconds(s: CellStats) -> list[float]:
+    """The cell's measured run times (a run file without ``seconds`` is stored as NaN)."""
+    return [x for x in s.seconds if math.isfinite(x)]
+
+
 def _per_trial(stats: dict[Cell, CellStats]) -> dict[tuple[str, str], float]:
     rates: dict[tuple[str, str], list[float]] = {}
     for cell, s in stats.items():
-        seconds = [x for x in s.seconds if math.isfinite(x)]
+        seconds = _finite_seconds(s)
         if seconds:
             trials = s.cell.protocol.n_trials * s.cell.protocol.n_updates
             rates.setdefault((task_key(cell.task), cell.estimator), []).extend(x / trials for x in seconds)
@@ -86,7 +91,7 @@ def project_cost(
     :param gradient_seconds: measured seconds per batch of each gradient job, keyed by (label, policy) text
     """
     estimate = CostEstimate(full.profile.name)
-    same_protocol = {s.plan.cell_id: float(np.median(s.seconds)) for s in stats.values() if s.n_runs}
+    same_protocol = {s.plan.cell_id: float(np.median(_finite_seconds(s))) for s in stats.values() if _finite_seconds(s)}
     rates = _per_trial(stats)
     family_rates: dict[str, list[float]] = {}
     for (key, _), rate in rates.items():

@@ -12,6 +12,7 @@ start from the same streams), so estimators are compared on paired runs.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import re
@@ -92,18 +93,6 @@ class HillClimbingJob:
         return not self.exact_value or len(result.get("values") or []) == self.n_updates + 1
 
 
-def learning_rate_from_config(value: Any) -> Any:
-    """A config's ``learning_rate``: a number, or ``"lin_X"`` (X decaying linearly to 0), as rl-zoo3 reads it."""
-    if isinstance(value, str):
-        prefix, _, number = value.partition("_")
-        if prefix in ("lin", "linear"):
-            from stable_baselines3.common.utils import LinearSchedule
-
-            return LinearSchedule(float(number), 0.0, 1.0)
-        return float(value)
-    return float(value)
-
-
 class _Recorder:
     """SB3 callback recording theta before every update and the mean score of every batch of trials."""
 
@@ -135,6 +124,7 @@ def run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
     import torch as th
 
     from sb3_rsm import ALGOS
+    from sb3_rsm.zoo import learning_rate_from_config
 
     start = time.perf_counter()
     th.set_num_threads(1)  # the controllers are tiny; parallelism is across runs
@@ -185,16 +175,22 @@ class CellPlan:
     config: ResolvedConfig
     cell_id: str
 
+    @functools.cached_property
+    def _json_kwargs(self) -> tuple[str, str]:
+        """The environment's and the algorithm's keywords as JSON (once per cell, not once per run)."""
+        return json.dumps(self.config.env_kwargs, sort_keys=True), json.dumps(self.config.kwargs, sort_keys=True)
+
     def job(self, run: int, seed: int = 0) -> HillClimbingJob:
         """Run ``run`` of the cell (seed ``seed + run``, the same for every estimator)."""
         protocol = self.cell.protocol
+        env_kwargs, kwargs = self._json_kwargs
         return HillClimbingJob(
             cell_id=self.cell_id,
             env_id=self.cell.task.env_id,
-            env_kwargs=json.dumps(self.config.env_kwargs, sort_keys=True),
+            env_kwargs=env_kwargs,
             algo=self.config.algo,
             estimator=self.cell.estimator,
-            kwargs=json.dumps(self.config.kwargs, sort_keys=True),
+            kwargs=kwargs,
             n_trials=protocol.n_trials,
             n_updates=protocol.n_updates,
             resample=protocol.resample,

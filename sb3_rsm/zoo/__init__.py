@@ -36,7 +36,17 @@ from stable_baselines3.common.utils import LinearSchedule
 from envs import TASK_IDS
 from sb3_rsm import ALGOS
 
-__all__ = ["CONFIG_DIR", "PROFILES", "SCRIPTS", "config_file", "learning_rate_from_config", "main", "register"]
+__all__ = [
+    "CONFIG_DIR",
+    "PROFILES",
+    "SCRIPTS",
+    "config_file",
+    "learning_rate_from_config",
+    "main",
+    "model_from_config",
+    "register",
+    "zoo_entry",
+]
 
 #: where the hyperparameter files live (a checkout's or editable install's top level)
 CONFIG_DIR: Path = Path(__file__).resolve().parents[2] / "zoo_configs"
@@ -60,6 +70,35 @@ def config_file(algo: str, profile: str = "thesis") -> Path:
     if profile not in PROFILES:
         raise ValueError(f"profile must be one of {PROFILES}, got {profile!r}")
     return CONFIG_DIR / ("" if profile == "thesis" else profile) / f"{algo}.yml"
+
+
+def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
+    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile``."""
+    import yaml
+
+    with open(config_file(algo, profile)) as f:
+        return dict(yaml.safe_load(f)[env_id])
+
+
+def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int | None = None, **kwargs: Any):
+    """The model a zoo entry describes, built directly (no rl-zoo3), and the entry's ``n_timesteps``.
+
+    The environment is ``make_vec_env(env_id, n_envs=<the entry's n_envs or 1>, seed=seed)``; ``kwargs`` go to
+    the constructor after the entry's own (``verbose=0`` say). Zoo-only keys (``normalize``, ``frame_stack``)
+    are dropped, as the entries of this package never set them.
+    """
+    from stable_baselines3.common.env_util import make_vec_env
+
+    import envs  # noqa: F401  (registers the tasks)
+
+    entry = zoo_entry(algo, env_id, profile)
+    n_timesteps = int(float(entry.pop("n_timesteps")))
+    for key in ("normalize", "frame_stack"):
+        entry.pop(key, None)
+    policy, n_envs = entry.pop("policy"), int(entry.pop("n_envs", 1))
+    entry["learning_rate"] = learning_rate_from_config(entry["learning_rate"])
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    return ALGOS[algo](policy, env, seed=seed, **{**entry, **kwargs}), n_timesteps
 
 
 def learning_rate_from_config(value: Any) -> float | LinearSchedule:
