@@ -50,8 +50,10 @@ class BatchedRolloutVecEnv(DummyVecEnv):
     With ``nthread`` = k > 1 the sub-environments are split into ``chunks_per_thread`` * k contiguous chunks,
     and k threads (the calling thread and k - 1 workers) take chunks from a shared queue: each plans its chunk,
     rolls it out in one ``mujoco.rollout`` call (C, without the GIL) and reads it out (precompute, the
-    environments' own ``step`` and auto-reset), so one thread's Python work (which holds the GIL) overlaps
-    another's physics. One chunk per thread is the default: on the dart tasks the vectorised planning and
+    environments' own ``step`` and auto-reset), so one thread's Python work overlaps another's physics. Planning
+    and reading out take a lock: Python cannot run on two threads at once anyway, and two threads interleaving
+    their planning would start both rollouts late (measured: 1.3x instead of 1.5x on Dart2 with 2 threads).
+    One chunk per thread is the default: on the dart tasks the vectorised planning and
     read-out cost more per trial in small chunks than the finer overlap saves (``benchmarks/trials.py``).
     The environments are independent, so which thread steps which of them changes no result.
 
@@ -78,15 +80,18 @@ class BatchedRolloutVecEnv(DummyVecEnv):
     def step_wait(self) -> VecEnvStepReturn:
         """Plan all segments, roll them out in batches, then step each environment on its own result."""
         queue = iter(self._chunks)
-        lock = threading.Lock()
+        python = threading.Lock()
 
         def work(runner: BatchRollout) -> None:
             while True:
-                with lock:
+                with python:
                     chunk = next(queue, None)
-                if chunk is None:
-                    return
-                self._run_chunk(chunk, self._plan_chunk(chunk), runner)
+                    if chunk is None:
+                        return
+                    plan = self._plan_chunk(chunk)
+                states, sensordata = runner.run(*plan[-1])
+                with python:
+                    self._finish_chunk(chunk, plan, states, sensordata)
 
         futures = [self._executor.submit(work, runner) for runner in self._runners[1:]] if self._executor else []
         work(self._runners[0])
@@ -95,15 +100,15 @@ class BatchedRolloutVecEnv(DummyVecEnv):
         infos = [_copy_info(info) for info in self.buf_infos]
         return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
-    def _plan_chunk(self, chunk: list[int]) -> tuple[list[SegmentMujocoEnv], list, tuple]:
+    def _plan_chunk(self, chunk: list[int]) -> tuple[list[SegmentMujocoEnv], list, list, tuple]:
         tasks = [self.tasks[i] for i in chunk]
-        plans = _prepare(tasks, [self.actions[i] for i in chunk])
+        actions = [self.actions[i] for i in chunk]  # these objects go to step(), which recognises them
+        plans = _prepare(tasks, actions)
         args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
-        return tasks, plans, args
+        return tasks, actions, plans, args
 
-    def _run_chunk(self, chunk: list[int], plan: tuple, runner: BatchRollout) -> None:
-        tasks, plans, args = plan
-        states, sensordata = runner.run(*args)
+    def _finish_chunk(self, chunk: list[int], plan: tuple, states: np.ndarray, sensordata: np.ndarray) -> None:
+        tasks, actions, plans, _ = plan
         task_class = type(tasks[0])
         if all(type(task) is task_class for task in tasks):
             task_class.precompute_segments(tasks, states, sensordata)
@@ -111,10 +116,8 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             n = len(p[1])
             task.provide_rollout(s[:n], sd[:n])
         # DummyVecEnv.step_wait for these environments (the infos are copied by the caller)
-        for env_idx in chunk:
-            obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(
-                self.actions[env_idx]
-            )
+        for env_idx, action in zip(chunk, actions, strict=True):
+            obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(action)
             self.buf_dones[env_idx] = terminated or truncated
             self.buf_infos[env_idx]["TimeLimit.truncated"] = truncated and not terminated
             if self.buf_dones[env_idx]:

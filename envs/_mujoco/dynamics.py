@@ -133,11 +133,11 @@ class RegressionDynamics:
         self.theta_c = np.asarray(theta_c)
         self.q_mean, self.q_scale, self.v_scale = np.asarray(q_mean), np.asarray(q_scale), np.asarray(v_scale)
         self.n_q_features = 1 + n + n * (n + 1) // 2
-        # acceleration() uses one product with [torque features (f, j) | (q, v) features]
-        theta_tau = self.theta_minv.reshape(-1, n, n).transpose(0, 2, 1).reshape(-1, n)
+        # acceleration() uses M^-1 g and M^-1 c together, with their coefficients summed
         theta_gc = self.theta_c.copy()
         theta_gc[: self.n_q_features] += self.theta_g
-        self._stacked_theta_t = np.ascontiguousarray(np.vstack([theta_tau, theta_gc]).T)
+        self._theta_minv_t = np.ascontiguousarray(self.theta_minv.T)
+        self._theta_gc_t = np.ascontiguousarray(theta_gc.T)
 
     @classmethod
     def fit(
@@ -164,7 +164,7 @@ class RegressionDynamics:
         q_mean = q_samples.mean(axis=0)
         q_scale = np.maximum(q_samples.std(axis=0), 1e-6)
         v_scale = np.maximum(np.sqrt((v_samples**2).mean(axis=0)), 1e-6)
-        fqv = _state_features(q_samples, v_samples, None, q_mean, q_scale, v_scale).T
+        fqv = _state_features(q_samples, v_samples, q_mean, q_scale, v_scale).T
         fq = fqv[:, : 1 + n + n * (n + 1) // 2]
         theta_minv = _least_squares(fq, minv.reshape(len(q_samples), n * n), ridge)
         theta_g = _least_squares(fq, minv_g, ridge)
@@ -174,7 +174,7 @@ class RegressionDynamics:
     def terms(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Predicted ``M^-1 (..., n, n)``, ``M^-1 g (..., n)`` and ``M^-1 c (..., n)``."""
         n = self.n_joints
-        fqv = np.moveaxis(_state_features(q, v, None, self.q_mean, self.q_scale, self.v_scale), 0, -1)
+        fqv = np.moveaxis(_state_features(q, v, self.q_mean, self.q_scale, self.v_scale), -2, -1)
         fq = fqv[..., : self.n_q_features]
         minv = (fq @ self.theta_minv).reshape(*q.shape[:-1], n, n)
         return minv, fq @ self.theta_g, fqv @ self.theta_c
@@ -182,52 +182,40 @@ class RegressionDynamics:
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Eq. 5.6 without the noise term, with the regressed terms.
 
-        One product: ``sum_j M^-1_ij tau_j = sum_(f, j) (fq_f tau_j) theta_minv[f, i n + j]``. For inputs
-        ``(B, T, n)`` every trajectory gets the same ``(n, F) @ (F, T)`` product it would get alone, so batched and
-        one-by-one predictions are bit-identical.
+        Two products give every sample's ``M^-1`` entries and ``M^-1 (g + c)``; the torque then enters
+        elementwise. For inputs ``(B, T, n)`` each trajectory gets the same ``(K, F) @ (F, T)`` products it would
+        get alone, so batched and one-by-one predictions are bit-identical.
         """
-        features = _state_features(q, v, tau, self.q_mean, self.q_scale, self.v_scale)  # (F, ..., T)
-        theta_t = self._stacked_theta_t
-        if features.ndim <= 2:
-            return (theta_t @ features).T
-        flat = features.reshape(len(features), -1, features.shape[-1])
-        out = np.empty((flat.shape[1], flat.shape[2], self.n_joints))
-        for b in range(flat.shape[1]):
-            out[b] = (theta_t @ flat[:, b]).T
-        return out.reshape(*q.shape[:-1], self.n_joints)
+        n = self.n_joints
+        features = _state_features(q, v, self.q_mean, self.q_scale, self.v_scale)  # (..., F, T)
+        minv = (self._theta_minv_t @ features[..., : self.n_q_features, :]).reshape(*features.shape[:-2], n, n, -1)
+        acc = self._theta_gc_t @ features  # (..., n, T)
+        tau_t = np.moveaxis(tau, -1, -2)
+        for j in range(n):
+            acc += minv[..., j, :] * tau_t[..., j : j + 1, :]
+        return np.moveaxis(acc, -2, -1)
 
 
-def _state_features(
-    q: np.ndarray,
-    v: np.ndarray,
-    tau: np.ndarray | None,
-    q_mean: np.ndarray,
-    q_scale: np.ndarray,
-    v_scale: np.ndarray,
-) -> np.ndarray:
-    """``[fq (x) tau | fqv]`` (or ``fqv`` alone without ``tau``) in the layout of :class:`RegressionDynamics`.
+def _state_features(q: np.ndarray, v: np.ndarray, q_mean: np.ndarray, q_scale: np.ndarray, v_scale: np.ndarray) -> np.ndarray:
+    """The ``(q, v)`` features of :class:`RegressionDynamics`, ``(..., T, n) -> (..., F, T)`` (``(N, n) -> (F, N)``).
 
-    Feature-major, ``(F, ...)`` for inputs ``(..., n)``: every feature is one contiguous plane, so all the work is
-    a few elementwise operations.
+    Feature-major within each trajectory: every feature is one contiguous row, so all the work is a few
+    elementwise operations and each trajectory's block is a contiguous ``(F, T)`` matrix.
     """
     n = q.shape[-1]
-    lead = q.shape[:-1]
     iu, ju = _triu(n)
     n_q = 1 + n + len(iu)
-    n_tau = n_q * n if tau is not None else 0
-    out = np.empty((n_tau + n_q + n + n * n + len(iu), *lead))
-    f = out[n_tau:]
-    f[0] = 1.0
-    zq, zv = f[1 : 1 + n], f[n_q : n_q + n]
-    np.subtract(np.moveaxis(q, -1, 0), q_mean.reshape(n, *([1] * len(lead))), out=zq)
-    zq /= q_scale.reshape(n, *([1] * len(lead)))
-    np.divide(np.moveaxis(v, -1, 0), v_scale.reshape(n, *([1] * len(lead))), out=zv)
-    np.multiply(zq[iu], zq[ju], out=f[1 + n : n_q])
-    np.multiply(zq[:, None], zv[None, :], out=f[n_q + n : n_q + n + n * n].reshape(n, n, *lead))
-    np.multiply(zv[iu], zv[ju], out=f[n_q + n + n * n :])
-    if tau is not None:
-        np.multiply(f[:n_q, None], np.moveaxis(tau, -1, 0)[None], out=out[:n_tau].reshape(n_q, n, *lead))
-    return out
+    f = np.empty((*q.shape[:-2], n_q + n + n * n + len(iu), q.shape[-2]))
+    f[..., 0, :] = 1.0
+    zq, zv = f[..., 1 : 1 + n, :], f[..., n_q : n_q + n, :]
+    np.subtract(np.moveaxis(q, -1, -2), q_mean[:, None], out=zq)
+    zq /= q_scale[:, None]
+    np.divide(np.moveaxis(v, -1, -2), v_scale[:, None], out=zv)
+    np.multiply(zq[..., iu, :], zq[..., ju, :], out=f[..., 1 + n : n_q, :])
+    cross = f[..., n_q + n : n_q + n + n * n, :].reshape(*f.shape[:-2], n, n, f.shape[-1])
+    np.multiply(zq[..., :, None, :], zv[..., None, :, :], out=cross)
+    np.multiply(zv[..., iu, :], zv[..., ju, :], out=f[..., n_q + n + n * n :, :])
+    return f
 
 
 class ExactDynamics:

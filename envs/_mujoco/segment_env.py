@@ -60,6 +60,18 @@ def make_offscreen_renderer(model: mujoco.MjModel, width: int, height: int) -> m
         gl_context.GLContext = default
 
 
+class _Pending:
+    """A segment prepared for a batched rollout: the action as given and validated, the generator's state before
+    planning (to re-plan from the same noise) and, once provided, the rollout's result."""
+
+    __slots__ = ("raw_action", "action", "rng_state", "states", "sensordata")
+
+    def __init__(self, raw_action: Any, action: np.ndarray, rng_state: dict) -> None:
+        self.raw_action, self.action, self.rng_state = raw_action, action, rng_state
+        self.states: np.ndarray | None = None
+        self.sensordata: np.ndarray | None = None
+
+
 class SegmentMujocoEnv(gym.Env):
     """A Gymnasium environment stepping open-loop MuJoCo segments (see the module docstring).
 
@@ -89,7 +101,7 @@ class SegmentMujocoEnv(gym.Env):
         self._width, self._height, self._camera = width, height, camera
         self._renderer: mujoco.Renderer | None = None
         self._runner = BatchRollout(model, nthread=0)
-        self._pending: tuple[np.ndarray, Any, np.ndarray, np.ndarray] | None = None
+        self._pending: _Pending | None = None
 
     # ----------------------------------------------------------------------------------------------- subclass API
     def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -131,9 +143,11 @@ class SegmentMujocoEnv(gym.Env):
     def validate_action(self, action: Any) -> np.ndarray:
         """The action as a float64 array of the action space's shape; ``ValueError`` if it has non-finite entries."""
         action = np.asarray(action, dtype=np.float64)
-        if action.size != int(np.prod(self.action_space.shape)):
-            raise ValueError(f"expected an action of shape {self.action_space.shape}, got {action.shape}")
-        action = action.reshape(self.action_space.shape)
+        shape = self.action_space.shape
+        if action.shape != shape:
+            if action.size != np.prod(shape, dtype=int):
+                raise ValueError(f"expected an action of shape {shape}, got {action.shape}")
+            action = action.reshape(shape)
         if not np.isfinite(action).all():
             raise ValueError(f"the action must be finite, got {action}")
         return action
@@ -147,37 +161,44 @@ class SegmentMujocoEnv(gym.Env):
         cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[Any]
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """:meth:`prepare_segment` for several environments of this class, through :meth:`plan_segments`."""
+        raw_actions = actions
         actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
         rng_states = [env.np_random.bit_generator.state for env in envs]
         plans = cls.plan_segments(envs, actions)
-        for env, action, rng_state in zip(envs, actions, rng_states, strict=True):
-            env._pending = (action, rng_state, None, None)
+        for env, raw, action, rng_state in zip(envs, raw_actions, actions, rng_states, strict=True):
+            env._pending = _Pending(raw, action, rng_state)
         return plans
 
     def provide_rollout(self, states: np.ndarray, sensordata: np.ndarray) -> None:
         """Hand over the batched rollout's result for the prepared segment."""
         if self._pending is None:
             raise RuntimeError("provide_rollout() without prepare_segment()")
-        action, rng_state = self._pending[0], self._pending[1]
-        self._pending = (action, rng_state, states, sensordata)
+        self._pending.states, self._pending.sensordata = states, sensordata
 
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Plan, simulate and read out one segment (or read out a prepared batched one)."""
-        action = self.validate_action(action)
         pending, self._pending = self._pending, None
-        if pending is not None and pending[2] is not None and np.array_equal(pending[0], action):
-            states, sensordata = pending[2], pending[3]
+        ready = pending is not None and pending.states is not None
+        if ready and action is pending.raw_action:  # the very object it was prepared (and validated) with
+            states, sensordata = pending.states, pending.sensordata
         else:
-            if pending is not None:  # a wrapper changed the action: plan again from the same noise
-                self.np_random.bit_generator.state = pending[1]
-            self.discard_precomputed()
-            initial_state, control = self.plan_segment(action)
-            warmstart = self.segment_warmstart()
-            states, sensordata = self._runner.run(
-                initial_state[None], [control], warmstarts=None if warmstart is None else warmstart[None]
-            )
-            states, sensordata = states[0], sensordata[0]
+            action = self.validate_action(action)
+            if ready and np.array_equal(pending.action, action):
+                states, sensordata = pending.states, pending.sensordata
+            else:
+                states, sensordata = self._simulate_alone(action, pending)
         return self.finish_segment(states, sensordata)
+
+    def _simulate_alone(self, action: np.ndarray, pending: "_Pending | None") -> tuple[np.ndarray, np.ndarray]:
+        if pending is not None:  # a wrapper changed the action: plan again from the same noise
+            self.np_random.bit_generator.state = pending.rng_state
+        self.discard_precomputed()
+        initial_state, control = self.plan_segment(action)
+        warmstart = self.segment_warmstart()
+        states, sensordata = self._runner.run(
+            initial_state[None], [control], warmstarts=None if warmstart is None else warmstart[None]
+        )
+        return states[0], sensordata[0]
 
     def discard_precomputed(self) -> None:
         """Drop caches of :meth:`precompute_segments` (override together with it)."""
