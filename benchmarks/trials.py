@@ -9,14 +9,18 @@ For each dart variant this measures, in one process:
   (plan + one ``mujoco.rollout`` call + read-out, sensors and auto-reset included), and its ratio to ``mj_step``
   (target <= 1.3);
 * ``dummy``: the same 12 trials through SB3's ``DummyVecEnv`` (each environment rolls out alone), for reference;
-* the 2-thread speed-up of the batched step (target >= 1.8) and of its physics part alone (``rollout``).
+* the same batch on 2 threads (``BatchedRolloutVecEnv(nthread=2)``) and on 2 processes
+  (:class:`~envs._mujoco.SubprocBatchedVecEnv`), and their speed-ups over 1 thread (target >= 1.8), and the
+  2-thread speed-up of the physics alone (``rollout``, MuJoCo's own thread pool): the ceiling for any Python
+  around it.
 
-Times are the best of several interleaved repetitions (robust when the machine is shared; the thread speed-ups
-need two idle cores to show).
+Each round runs every configuration once, back to back; the table gives the best round's times, and each
+speed-up both as the ratio of best rounds and as the median of the rounds' own ratios (bursts of load from
+other tenants of a shared machine slow whole rounds; the speed-ups need two idle cores to show).
 For each quadruped variant it measures the wall time per 3-s trial of the environment against raw ``mj_step``
 replaying the same controls (target <= 30 ms per trial and ratio <= 1.3), and the batched VecEnv's time per
-trial on 1 and 2 threads (``envs.quadruped.timing``).
-Usage: ``python benchmarks/trials.py [--reps N] [--skip-quadruped]``.
+trial on 1 and 2 threads and 2 processes (``envs.quadruped.timing``).
+Usage: ``python benchmarks/trials.py [--reps N] [--skip-quadruped] [--skip-dart]``.
 """
 
 import argparse
@@ -28,30 +32,36 @@ import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs  # noqa: F401  (registers the ids)
-from envs._mujoco import BatchedRolloutVecEnv, BatchRollout
+from envs._mujoco import BatchedRolloutVecEnv, BatchRollout, SubprocBatchedVecEnv
 from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 
 N_TRIALS = 12
 
 
-def best_times(fns: dict[str, Callable[[], object]], reps: int) -> dict[str, float]:
-    """Best wall time of each function over ``reps`` rounds; the rounds interleave the functions, so every one
-    of them sees the same conditions on a shared machine."""
-    best = dict.fromkeys(fns, float("inf"))
-    for _ in range(reps):
+def interleaved_times(fns: dict[str, Callable[[], object]], reps: int) -> dict[str, np.ndarray]:
+    """Wall times of each function over ``reps`` rounds; each round runs every function once, back to back, so
+    all of them see the same conditions on a shared machine."""
+    times = {name: np.empty(reps) for name in fns}
+    for r in range(reps):
         for name, fn in fns.items():
             start = time.perf_counter()
             fn()
-            best[name] = min(best[name], time.perf_counter() - start)
-    return best
+            times[name][r] = time.perf_counter() - start
+    return times
 
 
-def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
+def speed_up(times: dict[str, np.ndarray], one: str, many: str) -> tuple[float, float]:
+    """``(best-of ratio, median of the rounds' ratios)`` of ``one`` over ``many``; the second resists bursts of
+    load from other tenants of the machine, which slow whole rounds."""
+    return float(times[one].min() / times[many].min()), float(np.median(times[one] / times[many]))
+
+
+def benchmark_variant(env_id: str, reps: int) -> dict[str, np.ndarray | int]:
     rng = np.random.default_rng(0)
     actions = (GOOD_KNOTS + EXPLORATION_STD * rng.standard_normal((N_TRIALS, 9))).astype(np.float32)
     vec = {
-        n: make_vec_env(env_id, n_envs=N_TRIALS, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": n})
-        for n in (1, 2)
+        name: make_vec_env(env_id, n_envs=N_TRIALS, seed=0, vec_env_cls=cls, vec_env_kwargs=kw)
+        for name, (cls, kw) in VEC_ENVS.items()
     }
     dummy = make_vec_env(env_id, n_envs=N_TRIALS, seed=0)
     for v in (*vec.values(), dummy):
@@ -59,7 +69,7 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
         v.step(actions)  # warm up (first-use fits, caches)
 
     # the physics the batch simulates: its initial states and control sequences
-    tasks = vec[1].tasks
+    tasks = vec["batched"].tasks
     plans = [task.prepare_segment(a) for task, a in zip(tasks, actions, strict=True)]  # (the next step re-plans)
     n_steps = max(len(p[1]) for p in plans)
     total_steps = N_TRIALS * n_steps
@@ -81,70 +91,90 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, float]:
         "mj_step": raw_mj_step,
         "rollout": lambda: runners[1].run(initial, controls),
         "rollout_2t": lambda: runners[2].run(initial, controls),
-        "batched": lambda: vec[1].step(actions),
-        "batched_2t": lambda: vec[2].step(actions),
+        **{name: (lambda v=v: v.step(actions)) for name, v in vec.items()},
         "dummy": lambda: dummy.step(actions),
     }
-    results = {"steps": total_steps, **best_times(fns, reps)}
+    results: dict = {"steps": total_steps, **interleaved_times(fns, reps)}
     for v in (*vec.values(), dummy, *runners.values()):
         v.close()
     return results
 
 
+VEC_ENVS = {
+    "batched": (BatchedRolloutVecEnv, {"nthread": 1}),
+    "batched_2t": (BatchedRolloutVecEnv, {"nthread": 2}),
+    "batched_2p": (SubprocBatchedVecEnv, {"n_processes": 2}),
+}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reps", type=int, default=50, help="interleaved repetitions per measurement")
+    parser.add_argument("--reps", type=int, default=100, help="interleaved repetitions per measurement")
     parser.add_argument("--skip-quadruped", action="store_true", help="only the dart tasks")
+    parser.add_argument("--skip-dart", action="store_true", help="only the quadruped tasks")
     args = parser.parse_args()
-    print(f"{N_TRIALS} trials per batch, best of {args.reps} repetitions, times in ms")
+    if not args.skip_dart:
+        benchmark_dart(args.reps)
+    if not args.skip_quadruped:
+        benchmark_quadruped(max(5, args.reps // 10))
+
+
+def benchmark_dart(reps: int) -> None:
+    print(f"Dart: {N_TRIALS} trials per batch, {reps} interleaved rounds; times in ms (best round)")
     print(
-        f"{'task':<10}{'steps':>7}{'mj_step':>9}{'rollout':>9}{'batched':>9}{'ratio':>7}{'ratio/C':>9}{'dummy':>8}"
-        f"{'batched 2t':>12}{'speed-up':>10}{'rollout 2t':>12}{'speed-up':>10}"
+        f"{'task':<10}{'steps':>7}{'mj_step':>9}{'rollout':>9}{'batched':>9}{'ratio':>7}{'dummy':>8}"
+        f"{'2 threads':>11}{'speed-up':>15}{'2 processes':>13}{'speed-up':>15}{'rollout 2t':>12}{'speed-up':>15}"
     )
     for env_id in ("Dart0-v0", "Dart1-v0", "Dart2-v0"):
-        r = benchmark_variant(env_id, args.reps)
-        ms = {k: 1e3 * v for k, v in r.items() if k != "steps"}
+        r = benchmark_variant(env_id, reps)
+        ms = {k: 1e3 * v.min() for k, v in r.items() if k != "steps"}
+        ups = {
+            k: "{:.2f} / {:.2f}".format(*speed_up(r, one, k))
+            for one, k in (("batched", "batched_2t"), ("batched", "batched_2p"), ("rollout", "rollout_2t"))
+        }
         print(
             f"{env_id:<10}{r['steps']:>7}{ms['mj_step']:>9.2f}{ms['rollout']:>9.2f}{ms['batched']:>9.2f}"
-            f"{r['batched'] / r['mj_step']:>7.2f}{r['batched'] / r['rollout']:>9.2f}{ms['dummy']:>8.2f}"
-            f"{ms['batched_2t']:>12.2f}{r['batched'] / r['batched_2t']:>10.2f}"
-            f"{ms['rollout_2t']:>12.2f}{r['rollout'] / r['rollout_2t']:>10.2f}"
+            f"{ms['batched'] / ms['mj_step']:>7.2f}{ms['dummy']:>8.2f}"
+            f"{ms['batched_2t']:>11.2f}{ups['batched_2t']:>15}{ms['batched_2p']:>13.2f}{ups['batched_2p']:>15}"
+            f"{ms['rollout_2t']:>12.2f}{ups['rollout_2t']:>15}"
         )
     print(
         "mj_step: Python loop of mujoco.mj_step replaying the batch's trajectories (state set per trial, ctrl per step);\n"
         "rollout: the same steps in one mujoco.rollout call (C); batched: one BatchedRolloutVecEnv.step (1 thread);\n"
-        "ratio = batched / mj_step (target <= 1.3), ratio/C = batched / rollout; dummy: DummyVecEnv.step;\n"
-        "speed-ups: 1 vs 2 threads, for the whole step (nthread=2: two chunks, each planned, rolled out and read out by\n"
-        "its own thread) and for the rollout alone (MuJoCo's thread pool); target >= 1.8."
+        "ratio = batched / mj_step (target <= 1.3); dummy: DummyVecEnv.step; 2 threads: BatchedRolloutVecEnv(nthread=2);\n"
+        "2 processes: SubprocBatchedVecEnv(n_processes=2); rollout 2t: the physics alone on MuJoCo's thread pool.\n"
+        "speed-ups against 1 thread (target >= 1.8): best round / median of the rounds' ratios."
     )
 
-    if not args.skip_quadruped:
-        benchmark_quadruped()
 
+def benchmark_quadruped(reps: int, n_envs: int = 8) -> None:
+    from envs.quadruped.timing import batched_trials, time_trials
 
-def benchmark_quadruped(n_trials: int = 16) -> None:
-    from envs.quadruped.timing import time_batched_trials, time_trials
-
-    print(f"\nQuadruped: ms per 3-s trial (best of 3 rounds of {n_trials} trials)")
+    print(f"\nQuadruped: ms per 3-s trial ({n_envs} sub-environments, {reps} interleaved rounds, best round)")
     print(
-        f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'2t, 1 chunk':>13}{'speed-up':>10}"
-        f"{'2t, 2 chunks':>14}{'speed-up':>10}"
+        f"{'task':<15}{'env':>8}{'mj_step':>9}{'ratio':>7}{'batched':>9}{'2 threads':>11}{'speed-up':>15}"
+        f"{'2t, 2 chunks':>14}{'speed-up':>15}{'2 processes':>13}{'speed-up':>15}"
     )
+    configs = {**VEC_ENVS, "batched_2t2c": (BatchedRolloutVecEnv, {"nthread": 2, "chunks_per_thread": 2})}
     for variant in range(4):
-        single = min((time_trials(variant, n_trials) for _ in range(3)), key=lambda t: t["env_ms"])
-        batched = {
-            (n, c): min(time_batched_trials(variant, 8, 2, nthread=n, chunks_per_thread=c) for _ in range(3))
-            for n, c in ((1, 1), (2, 1), (2, 2))
+        single = min((time_trials(variant, 16) for _ in range(3)), key=lambda t: t["env_ms"])
+        runs = {name: batched_trials(variant, n_envs, cls, **kw) for name, (cls, kw) in configs.items()}
+        times = interleaved_times({name: run for name, (run, _) in runs.items()}, reps)
+        for _, close in runs.values():
+            close()
+        ms = {k: 1e3 * v.min() / n_envs for k, v in times.items()}
+        ups = {
+            k: "{:.2f} / {:.2f}".format(*speed_up(times, "batched", k)) for k in ("batched_2t", "batched_2t2c", "batched_2p")
         }
-        one = batched[1, 1]
         print(
             f"{f'Quadruped{variant}-v0':<15}{single['env_ms']:>8.2f}{single['mj_step_ms']:>9.2f}{single['ratio']:>7.2f}"
-            f"{one:>9.2f}{batched[2, 1]:>13.2f}{one / batched[2, 1]:>10.2f}{batched[2, 2]:>14.2f}{one / batched[2, 2]:>10.2f}"
+            f"{ms['batched']:>9.2f}{ms['batched_2t']:>11.2f}{ups['batched_2t']:>15}"
+            f"{ms['batched_2t2c']:>14.2f}{ups['batched_2t2c']:>15}{ms['batched_2p']:>13.2f}{ups['batched_2p']:>15}"
         )
     print(
         "env: reset + steps of one QuadrupedEnv; mj_step: raw replay of the same controls; ratio = env / mj_step\n"
-        "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv over 8 trials, 1 and 2 threads\n"
-        "(chunks_per_thread 1 or 2: with two chunks per thread one thread's read-out overlaps the other's physics)."
+        "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv, 1 thread; 2 threads with 1 or 2\n"
+        "chunks per thread; 2 processes: SubprocBatchedVecEnv; speed-ups: best round / median of the rounds' ratios."
     )
 
 

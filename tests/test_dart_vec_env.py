@@ -7,7 +7,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 import envs  # noqa: F401  (registers the ids)
-from envs._mujoco import BatchedRolloutVecEnv
+from envs._mujoco import BatchedRolloutVecEnv, SubprocBatchedVecEnv
 from envs.dart import GOOD_KNOTS
 
 
@@ -95,3 +95,39 @@ def test_mixed_variants_and_options_in_one_batch() -> None:
         for ia, ib in zip(a[3], b[3], strict=True):
             np.testing.assert_array_equal(ia["sensors"], ib["sensors"])
     assert [len(info["sensors"]) for info in b[3]] == [0, 9, 10, 6, 10]
+
+
+@pytest.mark.parametrize(("n_processes", "nthread"), [(2, 1), (3, 2)])
+def test_subprocess_groups_equal_dummy(n_processes: int, nthread: int) -> None:
+    """Groups in worker processes step, reset, reseed and answer attribute calls as DummyVecEnv does."""
+    from stable_baselines3.common.monitor import Monitor
+
+    n_envs = 5
+    dummy = make_vec_env("Dart2-v0", n_envs=n_envs, seed=4)
+    kwargs = {"n_processes": n_processes, "nthread": nthread}
+    sub = make_vec_env("Dart2-v0", n_envs=n_envs, seed=4, vec_env_cls=SubprocBatchedVecEnv, vec_env_kwargs=kwargs)
+    assert sub.num_envs == n_envs and len(sub._workers) == n_processes - 1
+    np.testing.assert_array_equal(dummy.reset(), sub.reset())
+    rng = np.random.default_rng(1)
+    for _ in range(2):
+        actions = (GOOD_KNOTS + 0.02 * rng.standard_normal((n_envs, 9))).astype(np.float32)
+        assert_same_step(dummy.step(actions), sub.step(actions))
+    dummy.seed(9)
+    sub.seed(9)
+    np.testing.assert_array_equal(dummy.reset(), sub.reset())
+    assert_same_step(dummy.step(actions), sub.step(actions))
+    # attribute access across groups keeps the order of the indices asked for
+    sub.set_attr("sensor_noise_std", 0.5, indices=[4, 0])
+    assert sub.get_attr("sensor_noise_std", [4, 1, 0]) == [0.5, 0.002, 0.5]
+    assert sub.env_method("validate_action", GOOD_KNOTS, indices=[3])[0].shape == (9,)
+    assert sub.env_is_wrapped(Monitor) == [True] * n_envs
+    # an error in a worker's environment is raised in the caller, and the pipes stay usable
+    bad = actions.copy()
+    bad[-1, 0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        sub.step(bad)
+    sub.reset()
+    assert len(sub.step(actions)[1]) == n_envs
+    sub.close()
+    sub.close()  # idempotent
+    dummy.close()

@@ -15,6 +15,8 @@ Modules (each small, each usable alone):
   ``plan_segment`` -> one rollout -> ``finish_segment``.
 * :mod:`envs._mujoco.batched_vec_env` -- :class:`BatchedRolloutVecEnv`, an SB3 ``VecEnv`` equal to ``DummyVecEnv``
   that simulates all its sub-environments' segments in one rollout call.
+* :mod:`envs._mujoco.subproc_batched_vec_env` -- :class:`SubprocBatchedVecEnv`, the same split over processes (one
+  ``BatchedRolloutVecEnv`` per process), so that the per-trial Python runs in parallel too.
 
 Conventions: times in seconds, angles in radians, torques in N m; trajectories are ``(T, n)`` arrays (time first),
 batches put the batch axis in front.
@@ -36,6 +38,7 @@ from envs._mujoco.ou_noise import OUParams, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation, pd_actuator_xml
 from envs._mujoco.rollout import BatchRollout, StateLayout, trajectory_diverged
 from envs._mujoco.segment_env import SegmentMujocoEnv
+from envs._mujoco.subproc_batched_vec_env import SubprocBatchedVecEnv
 from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder, velocity_prediction_error
 
 __all__ = [
@@ -50,6 +53,7 @@ __all__ = [
     "SavitzkyGolayDifferentiator",
     "SegmentMujocoEnv",
     "StateLayout",
+    "SubprocBatchedVecEnv",
     "VelocityErrorEncoder",
     "pd_actuator_xml",
     "quadratic_features",

@@ -64,7 +64,7 @@ class _Pending:
     """A segment prepared for a batched rollout: the action as given and validated, the generator's state before
     planning (to re-plan from the same noise) and, once provided, the rollout's result."""
 
-    __slots__ = ("raw_action", "action", "rng_state", "states", "sensordata")
+    __slots__ = ("action", "raw_action", "rng_state", "sensordata", "states")
 
     def __init__(self, raw_action: Any, action: np.ndarray, rng_state: dict) -> None:
         self.raw_action, self.action, self.rng_state = raw_action, action, rng_state

@@ -6,6 +6,8 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -13,7 +15,7 @@ import numpy as np
 from envs.quadruped.env import QuadrupedEnv
 from envs.quadruped.gait import default_action
 
-__all__ = ["time_batched_trials", "time_trials"]
+__all__ = ["batched_trials", "time_batched_trials", "time_trials"]
 
 
 def time_trials(variant: int = 0, n_trials: int = 20, sensor_encoding: str = "feet", seed: int = 0) -> dict[str, float]:
@@ -65,16 +67,15 @@ def time_trials(variant: int = 0, n_trials: int = 20, sensor_encoding: str = "fe
     return {"env_ms": env_ms, "mj_step_ms": step_ms, "rollout_ms": rollout_ms, "ratio": env_ms / step_ms}
 
 
-def time_batched_trials(
-    variant: int = 0, n_envs: int = 8, n_trials: int = 4, nthread: int = 1, chunks_per_thread: int = 1
-) -> float:
-    """Milliseconds per trial through :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv`.
+def batched_trials(
+    variant: int = 0, n_envs: int = 8, vec_env_cls: type | None = None, **vec_env_kwargs: Any
+) -> tuple[Callable[[], None], Callable[[], None]]:
+    """A function that runs one whole trial on each of ``n_envs`` batched sub-environments, and one that closes them.
 
     :param variant: 0..3.
     :param n_envs: sub-environments (trials simulated per rollout call).
-    :param n_trials: trials per sub-environment timed.
-    :param nthread: rollout threads.
-    :param chunks_per_thread: chunks each thread takes from the queue per step.
+    :param vec_env_cls: the VecEnv (default :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv`).
+    :param vec_env_kwargs: its keyword arguments (``nthread``, ``chunks_per_thread``, ``n_processes``).
     """
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -85,20 +86,29 @@ def time_batched_trials(
         n_envs=n_envs,
         seed=0,
         env_kwargs={"variant": variant, "record_streams": False},
-        vec_env_cls=BatchedRolloutVecEnv,
-        vec_env_kwargs={"nthread": nthread, "chunks_per_thread": chunks_per_thread},
+        vec_env_cls=vec_env_cls or BatchedRolloutVecEnv,
+        vec_env_kwargs=vec_env_kwargs,
     )
     n_decisions = venv.get_attr("n_decisions")[0]
     actions = np.tile(default_action(), (n_envs, 1))
     venv.reset()
-    venv.step(actions)  # warm-up
-    for _ in range(n_decisions - 1):
-        venv.step(actions)
+
+    def run_trials() -> None:
+        for _ in range(n_decisions):
+            venv.step(actions)
+
+    run_trials()  # warm-up
+    return run_trials, venv.close
+
+
+def time_batched_trials(variant: int = 0, n_envs: int = 8, n_trials: int = 4, **vec_env_kwargs: Any) -> float:
+    """Milliseconds per trial through :func:`batched_trials` (``n_trials`` trials per sub-environment)."""
+    run_trials, close = batched_trials(variant, n_envs, **vec_env_kwargs)
     start = time.perf_counter()
-    for _ in range(n_trials * n_decisions):
-        venv.step(actions)
+    for _ in range(n_trials):
+        run_trials()
     ms = 1e3 * (time.perf_counter() - start) / (n_trials * n_envs)
-    venv.close()
+    close()
     return ms
 
 
