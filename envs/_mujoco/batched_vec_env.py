@@ -102,7 +102,7 @@ class BatchedRolloutVecEnv(DummyVecEnv):
 
     def _plan_chunk(self, chunk: list[int]) -> tuple[list[SegmentMujocoEnv], list, list, tuple]:
         tasks = [self.tasks[i] for i in chunk]
-        actions = [self.actions[i] for i in chunk]  # these objects go to step(), which recognises them
+        actions = [self.actions[i] for i in chunk]
         plans = _prepare(tasks, actions)
         args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
         return tasks, actions, plans, args

@@ -61,13 +61,13 @@ def make_offscreen_renderer(model: mujoco.MjModel, width: int, height: int) -> m
 
 
 class _Pending:
-    """A segment prepared for a batched rollout: the action as given and validated, the generator's state before
-    planning (to re-plan from the same noise) and, once provided, the rollout's result."""
+    """A segment prepared for a batched rollout: the validated action, the generator's state before planning (to
+    re-plan from the same noise) and, once provided, the rollout's result."""
 
-    __slots__ = ("action", "raw_action", "rng_state", "sensordata", "states")
+    __slots__ = ("action", "rng_state", "sensordata", "states")
 
-    def __init__(self, raw_action: Any, action: np.ndarray, rng_state: dict) -> None:
-        self.raw_action, self.action, self.rng_state = raw_action, action, rng_state
+    def __init__(self, action: np.ndarray, rng_state: dict) -> None:
+        self.action, self.rng_state = action, rng_state
         self.states: np.ndarray | None = None
         self.sensordata: np.ndarray | None = None
 
@@ -161,12 +161,11 @@ class SegmentMujocoEnv(gym.Env):
         cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[Any]
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """:meth:`prepare_segment` for several environments of this class, through :meth:`plan_segments`."""
-        raw_actions = actions
         actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
         rng_states = [env.np_random.bit_generator.state for env in envs]
         plans = cls.plan_segments(envs, actions)
-        for env, raw, action, rng_state in zip(envs, raw_actions, actions, rng_states, strict=True):
-            env._pending = _Pending(raw, action, rng_state)
+        for env, action, rng_state in zip(envs, actions, rng_states, strict=True):
+            env._pending = _Pending(action, rng_state)
         return plans
 
     def provide_rollout(self, states: np.ndarray, sensordata: np.ndarray) -> None:
@@ -179,7 +178,7 @@ class SegmentMujocoEnv(gym.Env):
         """Plan, simulate and read out one segment (or read out a prepared batched one)."""
         pending, self._pending = self._pending, None
         ready = pending is not None and pending.states is not None
-        if ready and action is pending.raw_action:  # the very object it was prepared (and validated) with
+        if ready and np.array_equal(pending.action, action):  # equal to the validated action it was prepared with
             states, sensordata = pending.states, pending.sensordata
         else:
             action = self.validate_action(action)
