@@ -131,3 +131,20 @@ def test_subprocess_groups_equal_dummy(n_processes: int, nthread: int) -> None:
     sub.close()
     sub.close()  # idempotent
     dummy.close()
+
+
+def test_rsm_sensor_learns_the_same_through_worker_processes() -> None:
+    """The sensor estimator reads ``info["sensors"]`` from every group: identical parameters either way."""
+    from sb3_rsm import RSM
+
+    params = []
+    for cls, kwargs in ((BatchedRolloutVecEnv, {}), (SubprocBatchedVecEnv, {"n_processes": 2})):
+        venv = make_vec_env("Dart1-v0", n_envs=12, seed=0, vec_env_cls=cls, vec_env_kwargs=kwargs)
+        kw = {"n_trials": 12, "learning_rate": 0.5, "exploration_std": 0.01, "seed": 0}
+        model = RSM("ConstantPolicy", venv, estimator="rsm_sensor", **kw)
+        start = [p.detach().numpy().copy() for p in model.policy.parameters()]
+        model.learn(12 * 4)
+        params.append([p.detach().numpy().copy() for p in model.policy.parameters()])
+        assert not all(np.array_equal(a, b) for a, b in zip(start, params[-1], strict=True)), "no update happened"
+        venv.close()
+    assert all(np.array_equal(a, b) for a, b in zip(*params, strict=True))
