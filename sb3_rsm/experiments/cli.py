@@ -60,8 +60,8 @@ def _list(args: argparse.Namespace) -> None:
     jobs = plan.all_jobs()
     done = sum(store.is_done(j) for j in jobs)
     print(f"{args.profile}: {len(plan.cells)} curves, {len(jobs)} jobs, {done} already in {args.out}")
-    for key, why in plan.unavailable.items():
-        print(f"unavailable: {key}: {why}")
+    for key, why in {**plan.unavailable, **plan.config_errors}.items():
+        print(f"not run: {key}: {why}")
 
 
 def main(argv: Sequence[str] | None = None) -> None:
