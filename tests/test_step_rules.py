@@ -49,7 +49,7 @@ def test_adaptive_direction_is_the_normalized_one():
     assert np.linalg.norm(ascent_direction(g, std, False, "adaptive") / std) == pytest.approx(1.0)
 
 
-def _cannon0(step_rule: str, seed: int, **kwargs) -> REINFORCE:
+def _cannon0(step_rule: str, seed: int, trials: int = 150, **kwargs) -> REINFORCE:
     model = REINFORCE(
         "ConstantPolicy",
         "Cannon0-v0",
@@ -61,7 +61,7 @@ def _cannon0(step_rule: str, seed: int, **kwargs) -> REINFORCE:
         seed=seed,
         **kwargs,
     )
-    return model.learn(150)
+    return model.learn(trials)
 
 
 def test_scaled_exploration_follows_the_multiplier():
@@ -108,3 +108,34 @@ def test_fast_profile_lands_the_dart_far_closer_than_the_thesis_protocol():
     thesis = [miss2(_zoo_model("rsm", "Dart0-v0", "thesis", seed)) for seed in range(3)]
     print(f"Dart0 squared miss after 360 trials: fast {fast}, thesis {thesis}")
     assert max(fast) < 1e-7 and np.median(thesis) > 100 * np.median(fast)
+
+
+@pytest.mark.parametrize("rule", ["normalized", "adaptive"])
+def test_a_non_finite_gradient_stays_non_finite_under_unit_step_rules(rule: str) -> None:
+    """Not a silent zero step: the algorithm's finite-step check then skips it with a warning, as for "sgd"."""
+    direction = ascent_direction(np.array([np.nan, 1.0]), np.ones(2), natural=False, rule=rule)
+    assert np.isnan(direction).all()
+    np.testing.assert_array_equal(ascent_direction(np.zeros(2), np.ones(2), natural=False, rule=rule), 0.0)
+
+
+@pytest.mark.parametrize("step_rule", ["sgd", "normalized", "adaptive", "adam"])
+def test_a_non_finite_gradient_is_skipped_with_a_warning(step_rule: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The policy and the optimizer's state stay finite, and the next finite gradient still moves the policy."""
+    import dataclasses
+
+    import sb3_rsm.common.episodic as episodic
+
+    model = _cannon0(step_rule, 0, trials=5, learning_rate=0.01 if step_rule in ("sgd", "adam") else 0.1)
+    before = model.policy.mean
+    real = episodic.estimate_with_stats
+    monkeypatch.setattr(
+        episodic,
+        "estimate_with_stats",
+        lambda *a, **k: dataclasses.replace(real(*a, **k), gradient=np.array([np.nan, 1.0])),
+    )
+    with pytest.warns(UserWarning, match="non-finite step skipped"):
+        model.learn(5, reset_num_timesteps=False)
+    np.testing.assert_array_equal(model.policy.mean, before)
+    monkeypatch.setattr(episodic, "estimate_with_stats", real)
+    model.learn(5, reset_num_timesteps=False)
+    assert np.isfinite(model.policy.mean).all() and not np.array_equal(model.policy.mean, before)

@@ -307,12 +307,14 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
         direction, exploration_factor = self._adapt_step_length(direction, std)
         self._update_learning_rate(self.policy.optimizer)
-        self.policy.optimizer.zero_grad()
-        for param, grad in zip(self.policy.controller.parameters(), self._unflatten_list(-direction), strict=True):
-            param.grad = grad
-        self.policy.optimizer.step()
+        finite = bool(np.all(np.isfinite(direction)))
+        if finite:  # a non-finite direction would also corrupt a stateful optimizer's moments (Adam)
+            self.policy.optimizer.zero_grad()
+            for param, grad in zip(self.policy.controller.parameters(), self._unflatten_list(-direction), strict=True):
+                param.grad = grad
+            self.policy.optimizer.step()
         step = limit_step(self.policy.mean - old_theta, std, self.max_step)
-        if not np.all(np.isfinite(step)):
+        if not (finite and np.all(np.isfinite(step))):
             warnings.warn(f"update {self._n_updates}: non-finite step skipped; the policy is unchanged", stacklevel=2)
             step = np.zeros_like(step)
         self.policy.set_mean(old_theta + step)

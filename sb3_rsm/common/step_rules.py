@@ -30,6 +30,8 @@ def ascent_direction(gradient: np.ndarray, std: np.ndarray, natural: bool, rule:
         return gradient
     z_gradient = gradient / std if natural else gradient * std
     norm = float(np.linalg.norm(z_gradient))
+    if not np.isfinite(norm):  # passed on, so the caller skips the step and says so, as with "sgd"
+        return np.full_like(gradient, np.nan)
     return std * z_gradient / norm if norm > 0 else np.zeros_like(gradient)
 
 

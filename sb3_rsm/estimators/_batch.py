@@ -107,7 +107,8 @@ def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | 
     if cov_arr.shape not in ((d, d), (n, T, d, d)):
         raise ValueError(f"psi_cov must have shape {(d, d)} or {(n, T, d, d)} to match psi, got {cov_arr.shape}")
     # relative to the matrix's scale: a covariance from a subtraction has rounding noise where its mirror is 0
-    if not np.allclose(cov_arr, np.swapaxes(cov_arr, -1, -2), rtol=1e-10, atol=1e-10 * float(np.abs(cov_arr).max())):
+    asymmetry = float(np.abs(cov_arr - np.swapaxes(cov_arr, -1, -2)).max())
+    if asymmetry > 1e-10 * float(np.abs(cov_arr).max()):
         raise ValueError("psi_cov must be symmetric (a covariance matrix of the eligibilities)")
     if sensors is None:
         sensors_arr = np.zeros((n, 0))
