@@ -334,9 +334,8 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
     used = 0
     env.reset(seed=job.seed)
     snaps.append((0, np.array(es.mean, dtype=np.float64)))
-    while used < n_trials_budget:
+    while used + es.popsize <= n_trials_budget:  # a partial last generation could not move the mean
         xs = es.ask()
-        xs = xs[: n_trials_budget - used] if used + len(xs) > n_trials_budget else xs
         scores = []
         for x in xs:
             obs, _ = env.reset()
@@ -348,8 +347,6 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
                 done = term or trunc
             scores.append(total)
         used += len(xs)
-        if len(xs) < es.popsize:  # the budget ends mid-generation: the mean stays where it is
-            break
         es.tell(xs, [-s for s in scores])
         snaps.append((used, np.array(es.mean, dtype=np.float64)))
     env.close()
@@ -375,7 +372,7 @@ def run_job(job: Job) -> dict[str, Any]:
     curve, thesis, cache = [], [], {}
     for t in grid:
         eligible = [i for i, (used, _) in enumerate(snaps) if used <= t]
-        if not eligible:
+        if not eligible or (error is not None and t > snaps[-1][0]):  # a failed run is unknown past its last update
             curve.append(math.nan)
             thesis.append(math.nan)
             continue
@@ -425,15 +422,18 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
 
 
 def ci95(x: np.ndarray) -> tuple[float, float]:
-    x = np.asarray(x, dtype=np.float64)
-    x = x[np.isfinite(x)]
-    if x.size == 0:
-        return math.nan, math.nan
-    if x.size == 1:
-        return float(x[0]), math.nan
-    from scipy.stats import t
+    """Mean and 95 % CI half-width over the finite values (``nan`` half-width for fewer than two)."""
+    from sb3_rsm.experiments.verdicts import mean_estimate
 
-    return float(x.mean()), float(t.ppf(0.975, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
+    e = mean_estimate(x)
+    return e.mean, (e.half_width if e.n > 1 else math.nan)
+
+
+def final_mean(g: dict) -> float:
+    """Mean final score over seeds, for ranking: ``-inf`` when no seed has one (a failed configuration never wins)."""
+    finals = g["curves"][:, -1] if g["curves"].size else np.zeros(0)
+    finals = finals[np.isfinite(finals)]
+    return float(finals.mean()) if finals.size else -math.inf
 
 
 def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
@@ -470,7 +470,7 @@ def select(groups: dict[str, dict]) -> tuple[list[tuple[str, str]], str | None]:
     best: dict[str, tuple[float, str]] = {}
     rows = []
     for label, g in groups.items():
-        final = float(np.nanmean(g["curves"][:, -1])) if g["curves"].size else -math.inf
+        final = final_mean(g)
         fam = family(g["method"])
         if fam == "sb3-rsm":
             rows.append((fam, label))
@@ -493,7 +493,7 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     n_budget = int(trials[-1])
     cols = [int(np.argmin(np.abs(trials - f * n_budget))) for f in FRACTIONS]
     start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in groups.values()])))
-    best_final = max(float(np.nanmean(groups[label]["curves"][:, -1])) for _, label in rows)
+    best_final = max(final_mean(groups[label]) for _, label in rows)
     target = start + 0.9 * (best_final - start)
     thesis = all(np.isfinite(groups[label]["thesis"][:, -1]).all() for _, label in rows)
     lines = [
@@ -505,7 +505,7 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
         + (" V with the thesis's Sigma_e, after 100 % |" if thesis else ""),
         "|---|" + "---|" * (len(cols) + 2 + thesis),
     ]
-    winner = max(rows, key=lambda r: float(np.nanmean(groups[r[1]]["curves"][:, -1])))[1]
+    winner = max(rows, key=lambda r: final_mean(groups[r[1]]))[1]
     for _, label in rows:
         g = groups[label]
         cells = [_fmt(*ci95(g["curves"][:, c])) for c in cols]
@@ -549,9 +549,11 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
         best: dict[str, tuple[float, str]] = {}
         for label, g in task_groups.items():
             column = label.split(":", 1)[0] if ":" in label else g["method"]
-            final = float(np.nanmean(g["curves"][:, -1]))
-            if column not in best or final > best[column][0]:
-                best[column] = (final, label)
+            # the fast profile keeps the thesis entry of an algorithm it has no row for
+            columns = [column, "fast"] if column == "rsm" and f"fast:{label[4:]}" not in task_groups else [column]
+            for column in columns:
+                if column not in best or final_mean(g) > best[column][0]:
+                    best[column] = (final_mean(g), label)
         first = next(iter(task_groups.values()))
         trials = np.array(first["trials"])
         start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
@@ -560,7 +562,10 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
         cells = []
         for column, _ in SUMMARY_COLUMNS:
             if column not in best:
-                cells.append("= thesis" if column == "fast" and "rsm" in best else "n/a")
+                cells.append("n/a")
+                continue
+            if column == "fast" and best["fast"][1] == best["rsm"][1]:
+                cells.append("= thesis")
                 continue
             g = task_groups[best[column][1]]
             reach = [

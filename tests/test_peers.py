@@ -39,3 +39,30 @@ def test_tiny_budget_runs_table_and_plot(tmp_path):
     assert summary[2].startswith("| Cannon0-v0 |") and summary[2].count("**") == 2  # one winner, in bold
     peers.plot_task("Cannon0-v0", groups["Cannon0-v0"], tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 0
+
+
+def test_summary_ranks_failed_runs_last_and_fast_keeps_thesis_entries():
+    """A configuration with no finite final score never wins; the fast column includes the thesis entries the fast
+    profile left unchanged (planned once, under ``rsm:``)."""
+
+    def run(label, method, finals):
+        return [
+            dict(task="T", method=method, label=label, config={}, seed=s, trials=[0, 10], score=[0.0, f], error=None)
+            for s, f in enumerate(finals)
+        ]
+
+    results = [
+        *run("rsm:reinforce", "rsm:reinforce", [3.0, 3.0]),
+        *run("rsm:natural_pg", "rsm:natural_pg", [5.0, 5.0]),  # the fast profile's natural_pg is this entry
+        *run("fast:reinforce", "fast:reinforce", [4.0, 4.0]),
+        *run("ars", "ars", [math.nan, math.nan]),
+    ]
+    groups = peers.group_runs(results)
+    rows, best_rsm = peers.select(groups["T"])
+    assert best_rsm == "rsm:natural_pg" and ("ars", "ars") in rows
+    line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
+    cells = [c.strip() for c in line.split("|")[2:-1]]
+    assert cells[0] == "= thesis" and cells[1].startswith("**5") and cells[2].startswith("n/a")
+    groups["T"]["fast:reinforce"]["curves"][:, -1] = 6.0
+    line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
+    assert line.split("|")[2].strip().startswith("**6")
