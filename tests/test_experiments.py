@@ -175,3 +175,18 @@ def test_ray_backend_local_runtime(tmp_path):
     run_jobs(jobs, local, workers=2, progress=False)
     for job in jobs:  # the same seeds give the same runs on either backend
         assert store.load(job)["scores"] == local.load(job)["scores"]
+
+
+def test_a_bad_learning_rate_is_a_config_error_of_its_cell(tmp_path):
+    """Caught when the sweep is planned (listed as not run), not inside every run of the cell."""
+    import shutil
+
+    from sb3_rsm.zoo import CONFIG_DIR
+
+    for path in CONFIG_DIR.glob("*.yml"):
+        shutil.copy(path, tmp_path / path.name)
+    text = (tmp_path / "reinforce.yml").read_text()
+    (tmp_path / "reinforce.yml").write_text(text.replace("learning_rate:", "learning_rate: '1e-3' #", 1))
+    plan = plan_sweep(experiments_for(["4.3"]), TINY, gradient=False, unavailable={}, config_dir=tmp_path)
+    assert plan.config_errors and all("learning_rate" in why for why in plan.config_errors.values())
+    assert plan.not_run == plan.config_errors

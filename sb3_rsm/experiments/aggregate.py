@@ -114,6 +114,12 @@ class CellStats:
         return self.table.values("seconds")
 
     @property
+    def finite_seconds(self) -> np.ndarray:
+        """The measured run times (a run file without ``seconds`` is stored as NaN)."""
+        seconds = self.seconds
+        return seconds[np.isfinite(seconds)]
+
+    @property
     def verdict_curve(self) -> RunningCurve:
         return self.values if self.values is not None else self.scores
 

@@ -60,7 +60,7 @@ def _list(args: argparse.Namespace) -> None:
     jobs = plan.all_jobs()
     done = sum(store.is_done(j) for j in jobs)
     print(f"{args.profile}: {len(plan.cells)} curves, {len(jobs)} jobs, {done} already in {args.out}")
-    for key, why in {**plan.unavailable, **plan.config_errors}.items():
+    for key, why in plan.not_run.items():
         print(f"not run: {key}: {why}")
 
 

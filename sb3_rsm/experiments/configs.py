@@ -17,7 +17,6 @@ priors (1 % of the data's weight per coefficient).
 
 from __future__ import annotations
 
-import functools
 import inspect
 import json
 import math
@@ -26,11 +25,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from sb3_rsm import ALGOS
 from sb3_rsm.experiments.registry import Cell
-from sb3_rsm.zoo import CONFIG_DIR  # the thesis-protocol files, zoo_configs/<algo>.yml
+from sb3_rsm.zoo import CONFIG_DIR, learning_rate_from_config, load_config  # CONFIG_DIR: zoo_configs/<algo>.yml
 
 __all__ = ["CONFIG_DIR", "ResolvedConfig", "algo_for", "default_hyperparameters", "resolve"]
 
@@ -122,21 +120,11 @@ def algo_for(estimator: str) -> str:
     raise ValueError(f"no algorithm in sb3_rsm.ALGOS offers estimator {estimator!r}")
 
 
-@functools.lru_cache(maxsize=16)
-def _load_yaml(path: str, mtime: float) -> dict[str, Any]:
-    del mtime  # part of the cache key only: an edited file is read again
-    with open(path) as handle:
-        data = yaml.safe_load(handle) or {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
-    return data
-
-
 def _zoo_entry(algo: str, env_id: str, config_dir: Path) -> tuple[dict[str, Any] | None, str]:
     path = config_dir / f"{algo}.yml"
     if not path.is_file():
         return None, f"no {path.name}"
-    data = _load_yaml(str(path), path.stat().st_mtime)
+    data = load_config(path)
     if env_id not in data:
         return None, f"no {env_id} entry in {path.name}"
     return dict(data[env_id] or {}), f"{config_dir.name}/{path.name}[{env_id}]"
@@ -193,6 +181,7 @@ def resolve(cell: Cell, config_dir: Path | None = None) -> ResolvedConfig:
             if key not in kwargs:
                 kwargs[key] = defaults[key]
                 notes.append(f"{key} missing: default {defaults[key]!r}")
+        learning_rate_from_config(kwargs["learning_rate"])  # a bad value is a config error here, not in every run
         policy_kwargs = dict(kwargs.get("policy_kwargs") or {})
         if "initial_mean" not in policy_kwargs:
             policy_kwargs["initial_mean"] = defaults["policy_kwargs"]["initial_mean"]

@@ -9,7 +9,6 @@ time assumes the workers stay busy (the runs are many and short, so they do).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,16 +44,11 @@ class CostEstimate:
         return seconds / max(workers, 1) / 3600.0
 
 
-def _finite_seconds(s: CellStats) -> list[float]:
-    """The cell's measured run times (a run file without ``seconds`` is stored as NaN)."""
-    return [x for x in s.seconds if math.isfinite(x)]
-
-
 def _per_trial(stats: dict[Cell, CellStats]) -> dict[tuple[str, str], float]:
     rates: dict[tuple[str, str], list[float]] = {}
     for cell, s in stats.items():
-        seconds = _finite_seconds(s)
-        if seconds:
+        seconds = s.finite_seconds
+        if seconds.size:
             trials = s.cell.protocol.n_trials * s.cell.protocol.n_updates
             rates.setdefault((task_key(cell.task), cell.estimator), []).extend(x / trials for x in seconds)
     return {k: float(np.median(v)) for k, v in rates.items()}  # median: a worker's first run also pays for imports
@@ -91,7 +85,7 @@ def project_cost(
     :param gradient_seconds: measured seconds per batch of each gradient job, keyed by (label, policy) text
     """
     estimate = CostEstimate(full.profile.name)
-    same_protocol = {s.plan.cell_id: float(np.median(_finite_seconds(s))) for s in stats.values() if _finite_seconds(s)}
+    same_protocol = {s.plan.cell_id: float(np.median(v)) for s in stats.values() if (v := s.finite_seconds).size}
     rates = _per_trial(stats)
     family_rates: dict[str, list[float]] = {}
     for (key, _), rate in rates.items():

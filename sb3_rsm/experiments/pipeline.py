@@ -101,7 +101,7 @@ def reproduce(
     out = Path(out)
     store = ResultStore(out)
     plan = plan_sweep(experiments, profile, seed=seed, gradient=gradient)
-    for key, why in {**plan.unavailable, **plan.config_errors}.items():
+    for key, why in plan.not_run.items():
         log(f"not run: {key}: {why}")
     for cp in plan.cells.values():
         store.write(f"runs/{cp.cell_id}/cell.json", cp.manifest())

@@ -345,7 +345,7 @@ def _cost_lines(inputs: ReportInputs) -> list[str]:
     lines = []
     per_family: dict[str, list[float]] = {}
     for s in inputs.stats.values():
-        per_family.setdefault(s.cell.task.family, []).extend(x for x in s.seconds if math.isfinite(x))
+        per_family.setdefault(s.cell.task.family, []).extend(s.finite_seconds)
     rows = [[f, str(len(v)), f"{statistics.median(v):.3g} s", f"{sum(v) / len(v):.3g} s"] for f, v in per_family.items() if v]
     if rows:
         lines += _table(["family", "runs measured", "median wall time per run", "mean (with first-run imports)"], rows)

@@ -74,6 +74,11 @@ class SweepPlan:
     def runs(self, cell: Cell) -> int:
         return self.profile.runs[cell.task.family]
 
+    @property
+    def not_run(self) -> dict[str, str]:
+        """What will not run, and why: unavailable tasks and unresolvable configurations."""
+        return {**self.unavailable, **self.config_errors}
+
     def is_available(self, task: Task) -> bool:
         return task_key(task) not in self.unavailable
 

@@ -25,6 +25,7 @@ Importing this package does not import rl-zoo3 (it patches Gymnasium's ``TimeLim
 from __future__ import annotations
 
 import argparse
+import functools
 import runpy
 import sys
 from collections.abc import Callable, Sequence
@@ -42,6 +43,7 @@ __all__ = [
     "SCRIPTS",
     "config_file",
     "learning_rate_from_config",
+    "load_config",
     "main",
     "model_from_config",
     "register",
@@ -72,12 +74,27 @@ def config_file(algo: str, profile: str = "thesis") -> Path:
     return CONFIG_DIR / ("" if profile == "thesis" else profile) / f"{algo}.yml"
 
 
-def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
-    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile``."""
+def load_config(path: str | Path) -> dict[str, Any]:
+    """A hyperparameter file's mapping of env ids to entries (cached; an edited file is read again). Don't mutate it."""
+    path = Path(path)
+    return _load_yaml(str(path), path.stat().st_mtime)
+
+
+@functools.lru_cache(maxsize=16)
+def _load_yaml(path: str, mtime: float) -> dict[str, Any]:
     import yaml
 
-    with open(config_file(algo, profile)) as f:
-        return dict(yaml.safe_load(f)[env_id])
+    del mtime  # part of the cache key only
+    with open(path) as handle:
+        data = yaml.safe_load(handle) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
+    return data
+
+
+def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
+    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile``."""
+    return dict(load_config(config_file(algo, profile))[env_id])
 
 
 def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int | None = None, **kwargs: Any):
