@@ -20,7 +20,7 @@ import yaml
 import envs  # registers the tasks
 from sb3_rsm import ALGOS
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
-from sb3_rsm.zoo import CONFIG_DIR, PROFILES, _defaults, config_file, learning_rate_from_config
+from sb3_rsm.zoo import CONFIG_DIR, PROFILES, _defaults, config_file, learning_rate_from_config, zoo_entry
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -200,3 +200,25 @@ def test_train_and_enjoy_through_the_zoo(tmp_path, algo):
 
     enjoy = _run("-m", "sb3_rsm.zoo", "enjoy", "--algo", algo, "--env", "Cannon1-v0", "--no-render", "-n", "3", cwd=tmp_path)
     assert enjoy.stdout.count("Episode Reward:") == 3
+
+
+def test_fast_entries_noted_as_the_thesis_entry_still_equal_it():
+    """The fast files copy some thesis entries verbatim (noted "the thesis file's entry"); a later edit of the
+    thesis file must not leave a stale copy behind."""
+    import re
+
+    for algo in ("reinforce", "rsm", "natural_pg"):
+        lines = config_file(algo, "fast").read_text().splitlines()
+        noted = []
+        for i, line in enumerate(lines):
+            key = re.match(r"^([A-Za-z0-9]+-v\d+):", line)
+            if key is None:
+                continue
+            start = i
+            while start > 0 and lines[start - 1].startswith("#"):
+                start -= 1
+            if start < i and "the thesis file's entry" in lines[start].lower():
+                noted.append(key.group(1))
+        assert noted, algo
+        for env_id in noted:
+            assert zoo_entry(algo, env_id, "fast") == zoo_entry(algo, env_id), f"fast/{algo}.yml {env_id}"

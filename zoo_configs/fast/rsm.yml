@@ -105,7 +105,7 @@ Quadruped1-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.2, scale_exploration: true}
 
-# Measured (6 seeds): final 2.60 m (worst 2.20); the baseline estimator (reinforce.yml) does better here (3.43 m):
+# Measured (6 seeds): final 2.60 m (worst 2.20); the baseline estimator (reinforce.yml) does better here (3.52 m):
 # the foot-force encoding explains little of the noise (see envs/quadruped) and costs regression variance.
 Quadruped2-v0:
   n_timesteps: 600
