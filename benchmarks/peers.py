@@ -157,21 +157,21 @@ class Evaluator:
     def __call__(self, theta: np.ndarray) -> float:
         if self.exact is not None:
             return self.exact(theta)
-        low, high = self.env.action_space.low, self.env.action_space.high
-        scores = []
-        for i in range(self.n_episodes):
-            obs, _ = self.env.reset(seed=EVAL_SEED + i)
-            total, done = 0.0, False
-            while not done:
-                if self.linear:
-                    act = np.asarray(theta).reshape(-1, obs.shape[0]) @ obs
-                else:
-                    act = theta
-                obs, r, term, trunc, _ = self.env.step(np.clip(act, low, high).astype(np.float32))
-                total += float(r)
-                done = term or trunc
-            scores.append(total)
-        return float(np.mean(scores))
+        return float(np.mean([episode_return(self.env, theta, self.linear, EVAL_SEED + i) for i in range(self.n_episodes)]))
+
+
+def episode_return(env: Any, theta: np.ndarray, linear: bool, seed: int | None = None) -> float:
+    """Undiscounted return of one episode of the plan ``theta`` (or the linear policy ``theta @ obs``), clipped to
+    the action space."""
+    low, high = env.action_space.low, env.action_space.high
+    obs, _ = env.reset(seed=seed)
+    total, done = 0.0, False
+    while not done:
+        act = np.asarray(theta).reshape(low.size, -1) @ obs if linear else theta
+        obs, r, term, trunc, _ = env.step(np.clip(act, low, high).astype(np.float32))
+        total += float(r)
+        done = term or trunc
+    return total
 
 
 def scaled_plan_env(env_id: str, std: np.ndarray):
@@ -319,7 +319,7 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
     import envs  # noqa: F401
 
     env = gym.make(job.task)
-    low, high = env.action_space.low, env.action_space.high
+    low = env.action_space.low
     linear = job.task.startswith("Swimmer")
     if linear:
         n_obs = env.observation_space.shape[0]
@@ -336,16 +336,7 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
     snaps.append((0, np.array(es.mean, dtype=np.float64)))
     while used + es.popsize <= n_trials_budget:  # a partial last generation could not move the mean
         xs = es.ask()
-        scores = []
-        for x in xs:
-            obs, _ = env.reset()
-            total, done = 0.0, False
-            while not done:
-                act = (x.reshape(low.size, -1) @ obs) if linear else x
-                obs, r, term, trunc, _ = env.step(np.clip(act, low, high).astype(np.float32))
-                total += float(r)
-                done = term or trunc
-            scores.append(total)
+        scores = [episode_return(env, x, linear) for x in xs]
         used += len(xs)
         es.tell(xs, [-s for s in scores])
         snaps.append((used, np.array(es.mean, dtype=np.float64)))

@@ -12,6 +12,7 @@ Usage: ``python benchmarks/step_rules.py [--seeds N] [--initial ANGLE SPEED]``.
 from __future__ import annotations
 
 import argparse
+import functools
 
 import numpy as np
 
@@ -26,9 +27,16 @@ GRIDS = {
 }
 
 
+COV = total_noise_cov(0, SIGMA_E[0])  # Cannon0's objective with the thesis's exploration
+
+
+@functools.cache
+def _best() -> float:
+    return -optimal_policy(COV).value
+
+
 def final_excess(cls: type, estimator: str, rule: str, lr: float, initial: list[float], seeds: int) -> float:
-    cov = total_noise_cov(0, SIGMA_E[0])
-    best = -optimal_policy(cov).value
+    cov, best = COV, _best()
     excess = []
     for seed in range(seeds):
         model = cls("ConstantPolicy", "Cannon0-v0", estimator=estimator, n_trials=5, exploration_std=[1.0, 2.0],
