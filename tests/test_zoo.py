@@ -20,7 +20,7 @@ import yaml
 import envs  # registers the tasks
 from sb3_rsm import ALGOS
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
-from sb3_rsm.zoo import CONFIG_DIR, PROFILES, _defaults, config_file, learning_rate_from_config, zoo_entry
+from sb3_rsm.zoo import PROFILES, _defaults, config_file, learning_rate_from_config, zoo_entry
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,7 @@ ZOO_PASSES = {"env", "tensorboard_log", "seed", "verbose", "device"}
 
 
 def _configs(profile: str = "thesis") -> dict[str, dict[str, dict]]:
-    folder = CONFIG_DIR if profile == "thesis" else CONFIG_DIR / profile
+    folder = config_file("rsm", profile).parent
     return {path.stem: yaml.safe_load(path.read_text()) for path in sorted(folder.glob("*.yml"))}
 
 
@@ -85,6 +85,7 @@ def test_config_entries_are_valid(algo, profile):
 @pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
     """Both profiles keep the thesis's trials per step, budgets, plans and estimators (only the step rule differs)."""
+    thesis = _configs()[algo]
     for env_id, entry in _configs(profile)[algo].items():
         if env_id not in THESIS_TASKS:
             continue
@@ -100,7 +101,7 @@ def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
         sensors = gym.make(env_id).unwrapped.sensor_dim > 0
         estimator = entry.get("estimator", ALGOS[algo].default_estimator)
         assert sensors or "sensor" not in estimator, f"{algo} {env_id}: {estimator} needs sensors"
-        assert estimator == _configs()[algo][env_id].get("estimator", ALGOS[algo].default_estimator)
+        assert estimator == thesis[env_id].get("estimator", ALGOS[algo].default_estimator)
 
 
 def test_thesis_exploration_and_initial_policies():
