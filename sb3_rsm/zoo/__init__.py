@@ -25,6 +25,7 @@ Importing this package does not import rl-zoo3 (it patches Gymnasium's ``TimeLim
 from __future__ import annotations
 
 import argparse
+import copy
 import functools
 import runpy
 import sys
@@ -93,8 +94,8 @@ def _load_yaml(path: str, mtime: float) -> dict[str, Any]:
 
 
 def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
-    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile``."""
-    return dict(load_config(config_file(algo, profile))[env_id])
+    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile`` (deep: the file is cached)."""
+    return copy.deepcopy(load_config(config_file(algo, profile))[env_id])
 
 
 def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int | None = None, **kwargs: Any):
