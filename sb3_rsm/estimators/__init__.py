@@ -12,11 +12,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from sb3_rsm.estimators._batch import OPTION_DEFAULTS, make_batch, parse_options
+from dataclasses import replace
+
+from sb3_rsm.estimators._batch import (
+    LOO,
+    OPTION_DEFAULTS,
+    Batch,
+    check_sensor_prior,
+    make_batch,
+    parse_options,
+    strength_is_positive,
+)
 from sb3_rsm.estimators._methods import NATURAL_METHODS, REGISTRY, SENSOR_METHODS
 from sb3_rsm.estimators._steps import GradientEstimate
 
 __all__ = [
+    "LOO",
     "METHODS",
     "NATURAL_METHODS",
     "OPTION_DEFAULTS",
@@ -35,7 +46,9 @@ def min_trials(method: str, T: int, d: int, d_s: int = 0, **options: float) -> i
     _check_method(method)
     opts = parse_options(options)
     if method == "natural_sensor":
-        return (d if opts["ridge"] == 0 else 0) + 1 + (d_s if opts["sensor_ridge"] == 0 else 0)
+        info = opts["sensor_prior_info"]
+        sensor_prior = strength_is_positive(opts["sensor_ridge"]) or (info is not None and _positive_definite(info))
+        return (0 if strength_is_positive(opts["ridge"]) else d) + 1 + (0 if sensor_prior else d_s)
     if method in NATURAL_METHODS:
         return -(-d // T)  # n T >= d
     return 1
@@ -53,15 +66,41 @@ def estimate_with_stats(
     _check_method(method)
     opts = parse_options(options)
     batch = make_batch(psi, rewards, psi_cov, sensors)
-    if method in SENSOR_METHODS and sensors is None:
-        raise ValueError(f"sensors: method {method!r} needs sensor data (an (n, d_s) array), got None")
+    if sensors is None and (method in SENSOR_METHODS or opts["sensor_prior_mean"] is not None):
+        why = f"method {method!r}" if method in SENSOR_METHODS else "sensor_prior_mean"
+        raise ValueError(f"sensors: {why} needs sensor data (an (n, d_s) array), got None")
+    check_sensor_prior(opts, batch.d_s)
     needed = min_trials(method, batch.T, batch.d, batch.d_s, **options)
     if batch.n < needed:
         raise ValueError(
             f"psi: method {method!r} needs at least {needed} trials for T={batch.T}, d={batch.d}, "
             f"d_s={batch.d_s} and options {options or {}}; got n={batch.n}"
         )
-    return REGISTRY[method](batch, opts)
+    if opts["sensor_prior_mean"] is None:
+        return REGISTRY[method](batch, opts)
+    return _with_sensor_correction(method, batch, opts)
+
+
+def _with_sensor_correction(method: str, batch: Batch, opts: dict) -> GradientEstimate:
+    """Prior mean h0 on the sensor coefficients: estimate from f - S h0 (every f_t of a trial), zero-mean prior.
+
+    For the sensor methods this is the MAP solve with the prior centred on h0 (the deviation h - h0 is
+    fitted, and G has zeros in the sensor rows); for the others h0 is simply removed from the score.
+    The explained variance is reported against the uncorrected returns.
+    """
+    correction = batch.sensors @ opts["sensor_prior_mean"]
+    rewards = batch.rewards.copy()
+    rewards[:, -1] -= correction  # f_t = sum_{u >= t} r_u: the last reward reaches every return-to-go
+    shifted = Batch(batch.psi, rewards, batch.psi_cov, batch.sensors)
+    result = REGISTRY[method](shifted, opts)
+    spread, shifted_spread = (float(np.sum((b.returns - b.returns.mean(axis=0)) ** 2)) for b in (batch, shifted))
+    unexplained = 1.0 if np.isnan(result.explained_variance) else 1.0 - result.explained_variance
+    explained = 1.0 - unexplained * shifted_spread / spread if spread > 0 else float("nan")
+    return replace(result, explained_variance=explained)
+
+
+def _positive_definite(matrix: np.ndarray) -> bool:
+    return matrix.shape[0] == 0 or float(np.linalg.eigvalsh(matrix).min()) > 1e-12 * float(np.abs(matrix).max())
 
 
 def estimate(
@@ -79,7 +118,9 @@ def estimate(
     :param rewards: reward of each decision, (n, T)
     :param psi_cov: covariance of each eligibility, (d, d) broadcast or (n, T, d, d)
     :param sensors: encoded sensor features, (n, d_s); required by the sensor methods
-    :param options: ``ridge``, ``sensor_ridge``, ``sensor_penalty``, ``gamma`` (all >= 0)
+    :param options: ``ridge``, ``sensor_ridge`` (numbers >= 0, or ``"loo"`` to choose them by leave-one-out),
+        ``sensor_penalty``, ``gamma`` (numbers >= 0), ``sensor_prior_mean`` h0 (d_s,) and ``sensor_prior_info``
+        Lambda_h (d_s, d_s): a Gaussian prior on the sensor coefficients (see ``docs/estimators.md``)
     :return: the gradient estimate, (d,) float64
     """
     return estimate_with_stats(method, psi, rewards, psi_cov, sensors, **options).gradient

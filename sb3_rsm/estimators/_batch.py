@@ -10,29 +10,70 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
-__all__ = ["OPTION_DEFAULTS", "Batch", "make_batch", "parse_options"]
+__all__ = ["LOO", "OPTION_DEFAULTS", "Batch", "check_sensor_prior", "make_batch", "parse_options", "strength_is_positive"]
 
-OPTION_DEFAULTS: dict[str, float] = {"ridge": 0.0, "sensor_ridge": 0.0, "sensor_penalty": 0.0, "gamma": 1.0}
+OPTION_DEFAULTS: dict[str, Any] = {
+    "ridge": 0.0,
+    "sensor_ridge": 0.0,
+    "sensor_penalty": 0.0,
+    "gamma": 1.0,
+    "sensor_prior_mean": None,
+    "sensor_prior_info": None,
+}
+LOO = "loo"  # a prior strength chosen by leave-one-out cross-validation (thesis section 4.3.1)
+_MAY_BE_LOO = frozenset({"ridge", "sensor_ridge"})
+_ARRAY_OPTIONS = frozenset({"sensor_prior_mean", "sensor_prior_info"})
 
 
-def parse_options(options: dict[str, object]) -> dict[str, float]:
-    """Return the full option set; unknown, negative or non-finite options are a ``ValueError``."""
+def parse_options(options: dict[str, object]) -> dict[str, Any]:
+    """Return the full option set; unknown, negative or non-finite options are a ``ValueError``.
+
+    ``ridge`` and ``sensor_ridge`` may also be ``"loo"``; the prior mean and information of the sensor
+    coefficients are arrays (their shapes are checked against the batch by :func:`check_sensor_prior`).
+    """
     unknown = sorted(set(options) - set(OPTION_DEFAULTS))
     if unknown:
         raise ValueError(f"unknown estimator option(s) {unknown}; valid options are {sorted(OPTION_DEFAULTS)}")
     parsed = dict(OPTION_DEFAULTS)
     for name, value in options.items():
+        if name in _ARRAY_OPTIONS:
+            parsed[name] = None if value is None else _as_float_array(name, value, (1, 2), "(d_s,) / (d_s, d_s)")
+            continue
+        if name in _MAY_BE_LOO and isinstance(value, str) and value == LOO:
+            parsed[name] = LOO
+            continue
         try:
             number = float(value)  # type: ignore[arg-type]
         except (TypeError, ValueError):
-            raise ValueError(f"option {name!r} must be a number, got {value!r}") from None
+            allowed = " or 'loo'" if name in _MAY_BE_LOO else ""
+            raise ValueError(f"option {name!r} must be a number{allowed}, got {value!r}") from None
         if not np.isfinite(number) or number < 0:
             raise ValueError(f"option {name!r} must be finite and >= 0, got {value!r}")
         parsed[name] = number
     return parsed
+
+
+def check_sensor_prior(opts: dict[str, Any], d_s: int) -> None:
+    """The sensor prior's mean must be (d_s,) and its information (d_s, d_s), symmetric and PSD."""
+    mean, info = opts["sensor_prior_mean"], opts["sensor_prior_info"]
+    if mean is not None and mean.shape != (d_s,):
+        raise ValueError(f"sensor_prior_mean must have shape (d_s,) = {(d_s,)} to match sensors, got {mean.shape}")
+    if info is None:
+        return
+    if info.shape != (d_s, d_s):
+        raise ValueError(f"sensor_prior_info must have shape (d_s, d_s) = {(d_s, d_s)} to match sensors, got {info.shape}")
+    scale = float(np.abs(info).max()) if d_s else 0.0
+    if d_s and (np.abs(info - info.T).max() > 1e-10 * scale or np.linalg.eigvalsh(info).min() < -1e-10 * scale):
+        raise ValueError("sensor_prior_info must be symmetric positive semi-definite (an information matrix)")
+
+
+def strength_is_positive(value: Any) -> bool:
+    """A prior strength that makes its block's system solvable: a positive number or ``"loo"`` (whose grid is)."""
+    return value == LOO or value > 0
 
 
 def _as_float_array(name: str, value: object, ndims: tuple[int, ...], shape_text: str) -> np.ndarray:

@@ -8,10 +8,12 @@ Alg. 5.1) are a few lines each.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from sb3_rsm.estimators._batch import Batch
+from sb3_rsm.estimators._batch import LOO, Batch
+from sb3_rsm.estimators._prior import Prior, fit_with_prior
 from sb3_rsm.estimators._steps import (
     GradientEstimate,
     explained_fraction,
@@ -21,19 +23,20 @@ from sb3_rsm.estimators._steps import (
     solve_min_norm,
 )
 
-Method = Callable[[Batch, dict[str, float]], GradientEstimate]
+Options = dict[str, Any]
+Method = Callable[[Batch, Options], GradientEstimate]
 
 
 def _mean_of_trials(per_trial: np.ndarray, explained: float = float("nan")) -> GradientEstimate:
     return GradientEstimate(per_trial.mean(axis=0), sample_covariance_of_mean(per_trial), explained)
 
 
-def reinforce(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def reinforce(batch: Batch, opts: Options) -> GradientEstimate:
     """Eq. 2.3: g = (1/n) sum_i (sum_t psi_t^(i)) f^(i)."""
     return _mean_of_trials(batch.psi.sum(axis=1) * batch.returns[:, :1])
 
 
-def gpomdp(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def gpomdp(batch: Batch, opts: Options) -> GradientEstimate:
     """Eq. 2.11/2.12: g = (1/n) sum_i sum_t psi_t^(i) sum_{u >= t} gamma^(u-t) r_u^(i)."""
     discount = opts["gamma"] ** np.arange(batch.T)
     lags = np.subtract.outer(np.arange(batch.T), np.arange(batch.T))  # lags[u, t] = u - t
@@ -42,7 +45,7 @@ def gpomdp(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
     return _mean_of_trials(np.einsum("itd,it->id", batch.psi, discounted_returns))
 
 
-def mean_baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def mean_baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """g = (1/n) sum_t Psi_t^T (f_t - 1_n mean_i f_t^(i)): the per-decision average return as baseline."""
     residuals = batch.returns - batch.returns.mean(axis=0)
     return _mean_of_trials(np.einsum("itd,it->id", batch.psi, residuals), explained_fraction(batch.returns, residuals))
@@ -74,67 +77,79 @@ def _linear_features(batch: Batch, with_sensors: bool) -> tuple[np.ndarray, np.n
     return np.concatenate(blocks, axis=2), np.hstack(G)
 
 
-def _ridge(size: int, opts: dict[str, float]) -> np.ndarray:
-    return opts["ridge"] * np.eye(size)
+def _strength(opts: Options, name: str) -> float | None:
+    """A prior strength, or None when it is to be chosen by leave-one-out."""
+    return None if opts[name] == LOO else float(opts[name])
 
 
-def _sensor_prior(batch: Batch, opts: dict[str, float], psi: np.ndarray) -> np.ndarray:
-    """lambda I + lambda_S sum_t S^T Psi_t Psi_t^T S: shrinks sensor directions that track the eligibilities."""
+def _ridge(size: int, opts: Options) -> Prior:
+    """Lambda_rho = ridge I over all m coefficients."""
+    return Prior(np.zeros((size, size)), (("ridge", np.ones(size, dtype=bool), _strength(opts, "ridge")),))
+
+
+def _sensor_prior(batch: Batch, opts: Options, psi: np.ndarray, first: int, m: int, unit_weight: float) -> Prior:
+    """ridge I on coefficients [0, first) (less a free intercept), and on the sensor block [m - d_s, m):
+    lambda I + lambda_S sum_t S^T Psi_t Psi_t^T S + Lambda_h, which shrinks sensor directions that track the
+    eligibilities and, with ``sensor_prior_info``, adds the information of a prior on h (counted in trials,
+    so scaled by the estimator's mean weight of one trial)."""
     cross = np.einsum("is,itd->tsd", batch.sensors, psi)  # S^T Psi_t for every t
-    return opts["sensor_ridge"] * np.eye(batch.d_s) + opts["sensor_penalty"] * np.einsum("tsd,tkd->sk", cross, cross)
+    fixed = np.zeros((m, m))
+    sensor_rows = slice(m - batch.d_s, m)
+    fixed[sensor_rows, sensor_rows] = opts["sensor_penalty"] * np.einsum("tsd,tkd->sk", cross, cross)
+    if opts["sensor_prior_info"] is not None:
+        fixed[sensor_rows, sensor_rows] += unit_weight * opts["sensor_prior_info"]
+    ridge_mask, sensor_mask = np.zeros(m, dtype=bool), np.zeros(m, dtype=bool)
+    ridge_mask[:first], sensor_mask[sensor_rows] = True, True
+    blocks = (("ridge", ridge_mask, _strength(opts, "ridge")), ("sensor_ridge", sensor_mask, _strength(opts, "sensor_ridge")))
+    return Prior(fixed, blocks)
 
 
-def baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9)."""
     return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
 
 
-def rsm(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def rsm(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3)."""
     phi, G = _linear_features(batch, with_sensors=False)
     return rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
 
 
-def rsm_sensor(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def rsm_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     """Alg. 5.2: the linear response surface augmented by the sensors, G padded with zeros."""
     phi, G = _linear_features(batch, with_sensors=True)
-    prior = np.zeros((phi.shape[2],) * 2)
-    k = batch.T + batch.d
-    prior[:k, :k] = _ridge(k, opts)
-    prior[k:, k:] = _sensor_prior(batch, opts, batch.psi)
-    return rsm_step(batch, phi, G, prior)
+    trial_weight = float(np.einsum("itd,itd->", batch.psi, batch.psi)) / batch.n**2  # mean_i sum_t W_t[i]
+    return rsm_step(batch, phi, G, _sensor_prior(batch, opts, batch.psi, batch.T + batch.d, phi.shape[2], trial_weight))
 
 
-def natural(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def natural(batch: Batch, opts: Options) -> GradientEstimate:
     """Eq. 2.15 with the empirical Fisher: g = F_e^-1 (1/n) sum_t Psi_t^T f_t (the natural step, no features)."""
-    return natural_rsm_step(batch, _no_features(batch), np.zeros((batch.d, 0)), np.zeros((0, 0)))
+    return natural_rsm_step(batch, _no_features(batch), np.zeros((batch.d, 0)), Prior(np.zeros((0, 0))))
 
 
-def natural_baseline(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def natural_baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """Natural RSM step with phi_t = e_t, G = 0."""
     return natural_rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
 
 
-def natural_rsm(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def natural_rsm(batch: Batch, opts: Options) -> GradientEstimate:
     """Natural RSM step with the linear response surface of :func:`rsm` (Alg. 4.2/4.4)."""
     phi, G = _linear_features(batch, with_sensors=False)
     return natural_rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
 
 
-def natural_sensor(batch: Batch, opts: dict[str, float]) -> GradientEstimate:
+def natural_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     """Alg. 5.1: regress the score on X = [Psi, 1_n, S]; the first d coefficients are the natural gradient."""
     psi, score = batch.psi.sum(axis=1), batch.returns[:, 0]  # whole-trial eligibility and score
     X = np.hstack([psi, np.ones((batch.n, 1)), batch.sensors])
-    prior = np.zeros((X.shape[1],) * 2)
-    prior[: batch.d, : batch.d] = _ridge(batch.d, opts)
-    prior[batch.d + 1 :, batch.d + 1 :] = _sensor_prior(batch, opts, psi[:, None, :])
-    normal_matrix = X.T @ X + prior
-    beta = solve_min_norm(normal_matrix, X.T @ score)
+    prior = _sensor_prior(batch, opts, psi[:, None, :], batch.d, X.shape[1], 1.0)
+    beta, strengths = fit_with_prior(X[:, None, :], np.ones((batch.n, 1)), score[:, None], prior)
     residuals = score - X @ beta
     # Sandwich (HC0) covariance: beta is sum_i M^-1 x_i f_i, so its noise is sum_i M^-1 x_i e_i.
+    normal_matrix = X.T @ X + prior.matrix(strengths)
     per_trial = solve_min_norm(normal_matrix, (X * residuals[:, None]).T).T[:, : batch.d]
     explained = explained_fraction(score[:, None], residuals[:, None])
-    return GradientEstimate(beta[: batch.d], per_trial.T @ per_trial, explained)
+    return GradientEstimate(beta[: batch.d], per_trial.T @ per_trial, explained, strengths)
 
 
 REGISTRY: dict[str, Method] = {

@@ -1,0 +1,97 @@
+"""Regularised weighted least squares with prior strengths chosen by leave-one-trial-out residuals.
+
+Every model fit of the estimators is one problem: minimise
+
+    sum_i sum_t w_it (f_it - x_it c)^2 + c^T Lambda c,   Lambda = fixed + sum_k lambda_k diag(mask_k)
+
+over the coefficients c, with rows x_it (n, T, m) and weights w_it (n, T). Each strength lambda_k is either
+given or ``"loo"``. For ``"loo"`` it is picked from a log grid (thesis section 4.3.1) by the leave-one-out
+error of the weighted fit, computed in closed form without refits: with A = X^T W X + Lambda and the T x T
+block H_i = X_i A^-1 X_i^T W_i of the hat matrix that belongs to trial i, the residuals of trial i under the
+fit without trial i are e_i = (I - H_i)^-1 r_i. (For T = 1 this is the classic r_i / (1 - h_ii).) A whole
+trial is left out rather than one row, since the rows of one trial share its exploration and its noise.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sb3_rsm.estimators._linalg import solve_min_norm
+
+__all__ = ["LOO_GRID", "Prior", "fit_with_prior", "loo_error"]
+
+# Relative strengths tried by "loo": 0 (no prior) and 1e-4 .. 1e4 times the block's mean data information.
+LOO_GRID: tuple[float, ...] = (0.0, *(10.0**k for k in range(-4, 5)))
+
+
+@dataclass(frozen=True)
+class Prior:
+    """Lambda = fixed + sum_k strength_k diag(mask_k); a strength of None is chosen by leave-one-out.
+
+    :param fixed: the part of Lambda that is not searched, (m, m)
+    :param blocks: (option name, boolean mask over the m coefficients, strength or None)
+    """
+
+    fixed: np.ndarray
+    blocks: tuple[tuple[str, np.ndarray, float | None], ...] = field(default=())
+
+    def matrix(self, strengths: dict[str, float]) -> np.ndarray:
+        diagonal = np.zeros(self.fixed.shape[0])
+        for name, mask, _ in self.blocks:
+            diagonal[mask] += strengths[name]
+        return self.fixed + np.diag(diagonal)
+
+
+def loo_error(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray) -> float:
+    """sum_i e_i^T W_i e_i with e_i the trial's residuals under the fit that left trial i out (inf if undefined)."""
+    n, T, m = X.shape
+    flat = X.reshape(-1, m)
+    A = (flat * w.reshape(-1, 1)).T @ flat + prior_matrix
+    c = solve_min_norm(A, (flat * w.reshape(-1, 1)).T @ f.reshape(-1))
+    residuals = f - X @ c  # (n, T)
+    A_inv_Xt = solve_min_norm(A, flat.T).T.reshape(n, T, m)  # rows A^-1 x_it
+    hat = np.einsum("itm,ium->itu", X, A_inv_Xt) * w[:, None, :]  # H_i = X_i A^-1 X_i^T W_i
+    eye = np.eye(T)
+    with np.errstate(all="ignore"):
+        if T == 1:
+            leverage = 1.0 - hat[:, 0, 0]
+            if np.any(leverage < 1e-9):  # a trial the fit interpolates: its left-out error is unknown
+                return float("inf")
+            loo = residuals / leverage[:, None]
+        else:
+            try:
+                loo = np.linalg.solve(eye - hat, residuals[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                return float("inf")
+        error = float(np.sum(w * loo**2))
+    return error if np.isfinite(error) else float("inf")
+
+
+def fit_with_prior(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior: Prior) -> tuple[np.ndarray, dict[str, float]]:
+    """The MAP coefficients c (m,) and every block's strength, the ``"loo"`` ones chosen on ``LOO_GRID``.
+
+    A searched block's grid is scaled by the mean diagonal of X^T W X over that block, so the grid means
+    "from no prior to a prior 10^4 times as informative as the batch" whatever the units.
+    """
+    m = X.shape[2]
+    flat = X.reshape(-1, m)
+    weighted = flat * w.reshape(-1, 1)
+    information = weighted.T @ flat
+    given = {name: float(value) for name, _, value in prior.blocks if value is not None}
+    searched = [(name, mask) for name, mask, value in prior.blocks if value is None]
+    if searched:
+        scales = [max(float(np.mean(np.diag(information)[mask])), 1e-300) for _, mask in searched]
+        best, best_error = None, float("inf")
+        for factors in itertools.product(LOO_GRID, repeat=len(searched)):
+            strengths = given | {name: s * f_k for (name, _), s, f_k in zip(searched, scales, factors, strict=True)}
+            error = loo_error(X, w, f, prior.matrix(strengths))
+            if error < best_error:
+                best, best_error = strengths, error
+        if best is None:  # every grid point interpolates some trial: take the strongest prior
+            best = given | {name: s * LOO_GRID[-1] for (name, _), s in zip(searched, scales, strict=True)}
+        given = best
+    coefficients = solve_min_norm(information + prior.matrix(given), weighted.T @ f.reshape(-1))
+    return coefficients, given
