@@ -63,3 +63,29 @@ class FaultyEnv(gym.Wrapper):
         if terminated or truncated:
             self._trial += 1
         return obs, reward, terminated, truncated, info
+
+
+class SensedBumpsEnv(gym.Env):
+    """One-step trials; score -|a - target|^2 + 0.5 s_1 - 0.3 s_2 with s = (cos 17 a_1, sin 13 a_2) reported as sensors.
+
+    Deterministic (no random stream of its own), so a saved and reloaded model continues exactly; the sensors
+    explain fast ripples of the score, which is what the sensor memory learns.
+    """
+
+    sensor_dim = 2
+
+    def __init__(self):
+        super().__init__()
+        self.target = np.array([1.0, -0.5])
+        self.action_space = spaces.Box(-10.0, 10.0, shape=(2,), dtype=np.float64)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float64)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        return np.zeros(1), {}
+
+    def step(self, action: np.ndarray):
+        a = np.asarray(action, dtype=np.float64)
+        sensors = np.array([np.cos(17 * a[0]), np.sin(13 * a[1])])
+        score = -float(np.sum((a - self.target) ** 2)) + 0.5 * sensors[0] - 0.3 * sensors[1]
+        return np.zeros(1), score, True, False, {"sensors": sensors, "score": score}

@@ -23,6 +23,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
+from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
 from sb3_rsm.estimators._batch import parse_options
@@ -49,10 +50,16 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     :param max_step: optional trust region: no update moves theta by more than this many exploration stds
     :param resample: ``"trial"`` draws one parameter vector per trial (T = 1 decision); ``"step"`` draws a
         new one at every environment step, each step a decision (the time-variant estimators apply)
-    :param ridge: Lambda_rho = ridge * I (RSM family) and Lambda_g (``natural_sensor``)
-    :param sensor_ridge: lambda, the prior on the sensor coefficients
+    :param ridge: Lambda_rho = ridge * I (RSM family) and Lambda_g (``natural_sensor``); ``"loo"`` chooses it
+        at every update by leave-one-trial-out cross-validation (thesis section 4.3.1)
+    :param sensor_ridge: lambda, the prior on the sensor coefficients (a number or ``"loo"``)
     :param sensor_penalty: lambda_S, the penalty on sensor directions correlated with the eligibilities
     :param gamma: discount of ``gpomdp``
+    :param sensor_memory: K > 0 fits the sensor coefficients on the trials of the previous K updates
+        (:mod:`sb3_rsm.common.sensor_memory`): the sensor estimators use them as their prior (mean and
+        information), every other estimator is applied to the score corrected by them, f - S h. 0 (the
+        default, and the thesis) fits them on the update's own batch, or ignores the sensors
+    :param sensor_memory_decay: weight ``decay ** (k - 1)`` of the trials of the update k steps back
     :param std_learning_rate: if > 0, adapt log Sigma_e^(1/2) with this step size (PGPE-style
         likelihood-ratio step on the log-std, score-normalised); 0 keeps the exploration fixed
     :param stats_window_size: window for the rollout logging averages
@@ -86,10 +93,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         step_rule_kwargs: dict[str, Any] | None = None,
         max_step: float | None = None,
         resample: str = "trial",
-        ridge: float = 0.0,
-        sensor_ridge: float = 0.0,
+        ridge: float | str = 0.0,
+        sensor_ridge: float | str = 0.0,
         sensor_penalty: float = 0.0,
         gamma: float = 1.0,
+        sensor_memory: int = 0,
+        sensor_memory_decay: float = 1.0,
         std_learning_rate: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -118,6 +127,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.estimator_options = parse_options(
             dict(ridge=ridge, sensor_ridge=sensor_ridge, sensor_penalty=sensor_penalty, gamma=gamma)
         )
+        self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
         self.step_rule = step_rule
@@ -202,11 +212,15 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         return int(self.env.get_attr("decisions_per_trial")[0])
 
     def _check_trial_count(self) -> None:
-        if self.estimator in SENSOR_METHODS and not self.sensor_dim:
-            raise ValueError(
-                f"estimator {self.estimator!r} needs sensor data, but the environment declares no sensors "
-                "(no positive `sensor_dim` attribute with features in info['sensors'])"
-            )
+        for needs_sensors, what in (
+            (self.estimator in SENSOR_METHODS, f"estimator {self.estimator!r}"),
+            (self.sensor_memory.size > 0, f"sensor_memory={self.sensor_memory.size}"),
+        ):
+            if needs_sensors and not self.sensor_dim:
+                raise ValueError(
+                    f"{what} needs sensor data, but the environment declares no sensors "
+                    "(no positive `sensor_dim` attribute with features in info['sensors'])"
+                )
         T = self._decisions_per_trial()
         if T is None:  # unknown until the first trials: estimate() checks again
             return
@@ -293,16 +307,13 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     def train(self) -> None:
         """One hill-climbing step from the trials in the buffer."""
         psi, rewards, sensors = self.trial_buffer.arrays()
-        uses_sensors = self.estimator in SENSOR_METHODS
-        stats = estimate_with_stats(
-            self.estimator,
-            psi,
-            rewards,
-            self.trial_buffer.psi_cov,
-            sensors if uses_sensors else None,
-            **self.estimator_options,
-        )
         std = self.policy.exploration_std
+        options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
+        uses_sensors = self.estimator in SENSOR_METHODS or options["sensor_prior_mean"] is not None
+        stats = estimate_with_stats(
+            self.estimator, psi, rewards, self.trial_buffer.psi_cov, sensors if uses_sensors else None, **options
+        )
+        self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
         old_theta = self.policy.mean
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
         direction, exploration_factor = self._adapt_step_length(direction, std)
@@ -369,6 +380,10 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.logger.record("train/grad_std", float(np.sqrt(max(np.trace(stats.covariance), 0.0))))
         if np.isfinite(stats.explained_variance):
             self.logger.record("train/explained_variance", float(stats.explained_variance))
+        for name, strength in stats.prior_strengths.items():  # the "loo" choices among them
+            self.logger.record(f"train/{name}", strength)
+        if self.sensor_memory.size:
+            self.logger.record("train/sensor_memory_trials", self.sensor_memory.n_trials)
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
         if self.step_length is not None:
             self.logger.record("train/step_multiplier", self.step_length.multiplier)

@@ -82,13 +82,25 @@ def _strength(opts: Options, name: str) -> float | None:
     return None if opts[name] == LOO else float(opts[name])
 
 
-def _ridge(size: int, opts: Options) -> Prior:
-    """Lambda_rho = ridge I over all m coefficients."""
-    return Prior(np.zeros((size, size)), (("ridge", np.ones(size, dtype=bool), _strength(opts, "ridge")),))
+def _ridge_mask(m: int, first: int, n_constants: int, opts: Options) -> np.ndarray:
+    """Where ``ridge`` applies: all of [0, first) for a given value (the contract's Lambda_rho = ridge I);
+    for ``"loo"`` only the slopes [n_constants, first), so that a strong prior moves the estimate towards
+    the variance-optimal baseline rather than towards plain REINFORCE."""
+    mask = np.zeros(m, dtype=bool)
+    mask[n_constants if opts["ridge"] == LOO else 0 : first] = True
+    return mask
 
 
-def _sensor_prior(batch: Batch, opts: Options, psi: np.ndarray, first: int, m: int, unit_weight: float) -> Prior:
-    """ridge I on coefficients [0, first) (less a free intercept), and on the sensor block [m - d_s, m):
+def _ridge(batch: Batch, m: int, opts: Options) -> Prior:
+    """Lambda_rho = ridge I over the m coefficients [e_t constants, slopes]."""
+    mask = _ridge_mask(m, m, batch.T, opts)
+    return Prior(np.zeros((m, m)), (("ridge", mask, _strength(opts, "ridge")),))
+
+
+def _sensor_prior(
+    batch: Batch, opts: Options, psi: np.ndarray, first: int, n_constants: int, m: int, unit_weight: float
+) -> Prior:
+    """ridge on coefficients [0, first) (see :func:`_ridge_mask`), and on the sensor block [m - d_s, m):
     lambda I + lambda_S sum_t S^T Psi_t Psi_t^T S + Lambda_h, which shrinks sensor directions that track the
     eligibilities and, with ``sensor_prior_info``, adds the information of a prior on h (counted in trials,
     so scaled by the estimator's mean weight of one trial)."""
@@ -98,28 +110,30 @@ def _sensor_prior(batch: Batch, opts: Options, psi: np.ndarray, first: int, m: i
     fixed[sensor_rows, sensor_rows] = opts["sensor_penalty"] * np.einsum("tsd,tkd->sk", cross, cross)
     if opts["sensor_prior_info"] is not None:
         fixed[sensor_rows, sensor_rows] += unit_weight * opts["sensor_prior_info"]
-    ridge_mask, sensor_mask = np.zeros(m, dtype=bool), np.zeros(m, dtype=bool)
-    ridge_mask[:first], sensor_mask[sensor_rows] = True, True
+    ridge_mask, sensor_mask = _ridge_mask(m, first, n_constants, opts), np.zeros(m, dtype=bool)
+    sensor_mask[sensor_rows] = True
     blocks = (("ridge", ridge_mask, _strength(opts, "ridge")), ("sensor_ridge", sensor_mask, _strength(opts, "sensor_ridge")))
     return Prior(fixed, blocks)
 
 
 def baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9)."""
-    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
+    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch, batch.T, opts))
 
 
 def rsm(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3)."""
     phi, G = _linear_features(batch, with_sensors=False)
-    return rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
+    return rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts))
 
 
 def rsm_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     """Alg. 5.2: the linear response surface augmented by the sensors, G padded with zeros."""
     phi, G = _linear_features(batch, with_sensors=True)
     trial_weight = float(np.einsum("itd,itd->", batch.psi, batch.psi)) / batch.n**2  # mean_i sum_t W_t[i]
-    return rsm_step(batch, phi, G, _sensor_prior(batch, opts, batch.psi, batch.T + batch.d, phi.shape[2], trial_weight))
+    return rsm_step(
+        batch, phi, G, _sensor_prior(batch, opts, batch.psi, batch.T + batch.d, batch.T, phi.shape[2], trial_weight)
+    )
 
 
 def natural(batch: Batch, opts: Options) -> GradientEstimate:
@@ -129,20 +143,20 @@ def natural(batch: Batch, opts: Options) -> GradientEstimate:
 
 def natural_baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """Natural RSM step with phi_t = e_t, G = 0."""
-    return natural_rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch.T, opts))
+    return natural_rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch, batch.T, opts))
 
 
 def natural_rsm(batch: Batch, opts: Options) -> GradientEstimate:
     """Natural RSM step with the linear response surface of :func:`rsm` (Alg. 4.2/4.4)."""
     phi, G = _linear_features(batch, with_sensors=False)
-    return natural_rsm_step(batch, phi, G, _ridge(phi.shape[2], opts))
+    return natural_rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts))
 
 
 def natural_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     """Alg. 5.1: regress the score on X = [Psi, 1_n, S]; the first d coefficients are the natural gradient."""
     psi, score = batch.psi.sum(axis=1), batch.returns[:, 0]  # whole-trial eligibility and score
     X = np.hstack([psi, np.ones((batch.n, 1)), batch.sensors])
-    prior = _sensor_prior(batch, opts, psi[:, None, :], batch.d, X.shape[1], 1.0)
+    prior = _sensor_prior(batch, opts, psi[:, None, :], batch.d, 0, X.shape[1], 1.0)  # X = [Psi, 1, S]: g first
     beta, strengths = fit_with_prior(X[:, None, :], np.ones((batch.n, 1)), score[:, None], prior)
     residuals = score - X @ beta
     # Sandwich (HC0) covariance: beta is sum_i M^-1 x_i f_i, so its noise is sum_i M^-1 x_i e_i.

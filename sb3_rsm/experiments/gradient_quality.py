@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from sb3_rsm.experiments.runner import env_steps_per_trial, make_env
+from sb3_rsm.experiments.runner import make_env
 
-__all__ = ["GradientJob", "partly_learned_policy", "run_gradient_quality", "summarize_ratio"]
+__all__ = ["GradientJob", "collect_batches", "partly_learned_policy", "run_gradient_quality", "summarize_ratio"]
 
 _BOOTSTRAP = 400
 
@@ -87,34 +87,64 @@ class GradientJob:
         return result.get("n_batches") == self.n_batches and set(result.get("cosine", {})) == methods
 
 
+def collect_batches(
+    env_id: str,
+    env_kwargs: dict[str, Any],
+    theta: np.ndarray,
+    exploration_std: np.ndarray,
+    n_trials: int,
+    n_batches: int,
+    resample: str,
+    seed: int,
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """``n_batches`` batches (psi (n, T, d), rewards (n, T), sensors (n, d_s)) at a fixed policy.
+
+    The trials come from the algorithms' own trial collection (a :class:`~sb3_rsm.REINFORCE` whose policy
+    never moves), so the study measures exactly what training sees: the exploration draws, the clipping of
+    actions, the float64 scores and the sensors of ``info``.
+    """
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from envs._mujoco import BatchedRolloutVecEnv, SegmentMujocoEnv
+    from sb3_rsm import REINFORCE
+
+    probe = make_env(env_id, env_kwargs)
+    batched = isinstance(probe.unwrapped, SegmentMujocoEnv)  # MuJoCo tasks: a whole batch in one C rollout
+    probe.close()
+    vec_env_cls = BatchedRolloutVecEnv if batched else DummyVecEnv
+    model = REINFORCE(
+        "ConstantPolicy",
+        vec_env_cls([lambda: make_env(env_id, env_kwargs)] * (n_trials if batched else 1)),
+        n_trials=n_trials,
+        exploration_std=np.asarray(exploration_std, dtype=np.float64),
+        resample=resample,
+        policy_kwargs={"initial_mean": np.asarray(theta, dtype=np.float64)},
+        seed=seed,
+    )
+    _, callback = model._setup_learn(total_timesteps=1 << 62, callback=None)
+    batches = []
+    for _ in range(n_batches):
+        model.collect_rollouts(model.env, callback, model.rollout_buffer, 0)  # type: ignore[arg-type]
+        batches.append(model.trial_buffer.arrays())
+    model.env.close()  # type: ignore[union-attr]
+    return batches
+
+
 def _simulate(job: GradientJob) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
     """psi (B n, T, d), rewards (B n, T), sensors (B n, d_s) of the job's trials, and the environment."""
-    env = make_env(job.env_id, json.loads(job.env_kwargs))
-    rng = np.random.default_rng(job.seed)
-    env.reset(seed=job.seed)
-    theta, std = np.asarray(job.theta), np.asarray(job.exploration_std)
-    steps = env_steps_per_trial(env)
-    decisions = steps if job.resample == "step" else 1
-    low, high = env.action_space.low.astype(np.float64), env.action_space.high.astype(np.float64)
-    total = job.n_batches * job.n_trials
-    psi = np.zeros((total, decisions, theta.size))
-    rewards = np.zeros((total, decisions))
-    sensors: list[np.ndarray] = []
-    for i in range(total):
-        env.reset()
-        info: dict[str, Any] = {}
-        for step in range(steps):
-            t = step if decisions > 1 else 0
-            if step == 0 or decisions > 1:
-                eps = rng.standard_normal(theta.size) * std
-                psi[i, t] = eps / std**2
-                action = np.clip(theta + eps, low, high)  # as the algorithms clip before env.step
-            _, reward, terminated, truncated, info = env.step(action)
-            rewards[i, t] += float(reward)
-            if terminated or truncated:
-                break
-        sensors.append(np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1))
-    return psi, rewards, np.array(sensors), env
+    env_kwargs = json.loads(job.env_kwargs)
+    batches = collect_batches(
+        job.env_id,
+        env_kwargs,
+        np.asarray(job.theta),
+        np.asarray(job.exploration_std),
+        job.n_trials,
+        job.n_batches,
+        job.resample,
+        job.seed,
+    )
+    psi, rewards, sensors = (np.concatenate(parts) for parts in zip(*batches, strict=True))
+    return psi, rewards, sensors, make_env(job.env_id, env_kwargs)
 
 
 def _reference_exact(job: GradientJob, env: Any) -> np.ndarray:

@@ -1,0 +1,200 @@
+"""Gradient accuracy of the sensor-memory estimators against the thesis's in-batch forms.
+
+Run ``python benchmarks/gradient_quality.py [--tasks ...] [--batches B] [--seed S] [--along-runs]``.
+
+Fixed policies (the zoo configs' initial plan, and half-way to a known good plan): ``K_MAX + B`` consecutive
+batches of the thesis's n trials are collected by the algorithms' own trial collection
+(:func:`sb3_rsm.experiments.gradient_quality.collect_batches`). Every configuration is applied to the same
+last B batches, the memory variants with the K batches before each one in their memory, exactly as
+``sensor_memory=K`` does in training (:func:`sb3_rsm.common.sensor_memory.options_with_memory`).
+
+``--along-runs``: the batches of real learning runs (REINFORCE's baseline with ``sensor_memory=10`` on the
+zoo's settings), so the memory holds trials of older policies; the reference at each step's policy comes
+from ``REF_BATCHES`` extra batches there.
+
+Reference gradient: the cannon's exact gradient (Gauss-Hermite); elsewhere ``rsm_sensor`` on all the other
+batches at the same policy pooled (unbiased when the sensors are independent of the exploration, and far
+less noisy than a batch). Errors are in exploration-std units z = sigma * g. The table gives, per
+configuration, the variance-reduction ratio MSE(baseline) / MSE(configuration) (above 1: more accurate
+than REINFORCE's optimal baseline) and the mean cosine with the reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import numpy as np
+
+from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
+from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate
+from sb3_rsm.experiments.gradient_quality import collect_batches, partly_learned_policy
+from sb3_rsm.zoo import zoo_entry
+
+TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
+K_MAX = 10
+REF_BATCHES = 12
+# (label, estimator, options, memory K); "zoo" options are the rsm.yml / natural_pg.yml entry's.
+CONFIGS: list[tuple[str, str, dict[str, Any], int]] = [
+    ("baseline", "baseline", {}, 0),
+    ("rsm", "rsm", {}, 0),
+    ("rsm_sensor (zoo)", "rsm_sensor", {"zoo": "rsm"}, 0),
+    ("natural_sensor (zoo)", "natural_sensor", {"zoo": "natural_pg"}, 0),
+    ("rsm ridge=loo", "rsm", {"ridge": "loo"}, 0),
+    ("baseline + memory 5", "baseline", {}, 5),
+    ("baseline + memory 10", "baseline", {}, 10),
+    ("rsm ridge=loo + memory 10", "rsm", {"ridge": "loo"}, 10),
+    ("rsm_sensor + memory 10", "rsm_sensor", {}, 10),
+    ("rsm_sensor loo + memory 10", "rsm_sensor", {"ridge": "loo", "sensor_ridge": "loo"}, 10),
+    ("natural_sensor ridge=loo + memory 10", "natural_sensor", {"ridge": "loo"}, 10),
+]
+_ZOO_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty")
+
+
+def task_settings(env_id: str) -> dict[str, Any]:
+    entry = zoo_entry("rsm", env_id)
+    d = len(entry["policy_kwargs"]["initial_mean"])
+    std = np.broadcast_to(np.asarray(entry["exploration_std"], dtype=np.float64), (d,)).copy()
+    return {
+        "theta": np.asarray(entry["policy_kwargs"]["initial_mean"], dtype=np.float64),
+        "std": std,
+        "n": int(entry["n_trials"]),
+        "resample": entry.get("resample", "trial"),
+    }
+
+
+def options_of(env_id: str, options: dict[str, Any]) -> dict[str, Any]:
+    if "zoo" not in options:
+        return options
+    entry = zoo_entry(options["zoo"], env_id)
+    return {k: entry[k] for k in _ZOO_OPTIONS if k in entry}
+
+
+def exact_reference(env_id: str, theta: np.ndarray, std: np.ndarray) -> np.ndarray:
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from envs.cannon import expected_score_grad
+
+    env = gym.make(env_id).unwrapped
+    return expected_score_grad(theta, env.total_cov(np.diag(std**2)), env.target_distance)
+
+
+def pooled_reference(batches: list, skip: int, std: np.ndarray) -> np.ndarray:
+    psi, rewards, sensors = (np.concatenate([b[k] for j, b in enumerate(batches) if j != skip]) for k in range(3))
+    return estimate("rsm_sensor", psi, rewards, np.diag(std**-2), sensors, sensor_ridge=1e-6)
+
+
+def errors_of(
+    env_id: str, batches: list, references: np.ndarray, stds: list[np.ndarray], first: int
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before."""
+    out = {}
+    for label, method, raw_options, K in CONFIGS:
+        options = options_of(env_id, raw_options)
+        sq, cos = [], []
+        for b in range(first, len(batches)):
+            memory = SensorMemory(K)
+            for j in range(max(0, b - K), b):
+                memory.add(*batches[j], std=stds[j])
+            psi, rewards, sensors = batches[b]
+            std = stds[b]
+            opts = options_with_memory(memory, method, options)
+            uses_sensors = method in SENSOR_METHODS or opts.get("sensor_prior_mean") is not None
+            g = estimate(method, psi, rewards, np.diag(std**-2), sensors if uses_sensors else None, **opts)
+            if method in NATURAL_METHODS:
+                g = g * psi.shape[1] / std**2  # natural -> plain with F = T Sigma_e^-1
+            z, z_ref = std * g, std * references[b]
+            sq.append(float(np.sum((z - z_ref) ** 2)))
+            cos.append(float(z @ z_ref / max(np.linalg.norm(z) * np.linalg.norm(z_ref), 1e-300)))
+        out[label] = (np.array(sq), np.array(cos))
+    return out
+
+
+def fixed_policy(env_id: str, policy: str, n_batches: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    s = task_settings(env_id)
+    theta = s["theta"]
+    if policy == "partly learned":
+        family = "cannon" if env_id.startswith("Cannon") else "dart" if env_id.startswith("Dart") else "quadruped"
+        total_cov = None
+        if family == "cannon":
+            import gymnasium as gym
+
+            import envs  # noqa: F401
+
+            total_cov = gym.make(env_id).unwrapped.total_cov(np.diag(s["std"] ** 2))
+        theta = partly_learned_policy(family, theta, total_cov)
+    batches = collect_batches(env_id, {}, theta, s["std"], s["n"], K_MAX + n_batches, s["resample"], seed)
+    if env_id.startswith("Cannon"):
+        references = np.tile(exact_reference(env_id, theta, s["std"]), (len(batches), 1))
+    else:
+        references = np.array([pooled_reference(batches, j, s["std"]) for j in range(len(batches))])
+    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX)
+
+
+def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Batches of learning runs; the reference at each step's policy from fresh batches there."""
+    from sb3_rsm.zoo import model_from_config
+
+    merged: dict[str, list] = {}
+    for run in range(n_runs):
+        model, n_timesteps = model_from_config("reinforce", env_id, seed=seed + run, sensor_memory=10)
+        batches, thetas = [], []
+        original_train = model.train
+
+        def train(model=model, batches=batches, thetas=thetas, original_train=original_train) -> None:
+            batches.append(model.trial_buffer.arrays())
+            thetas.append(model.policy.mean.copy())
+            original_train()
+
+        model.train = train  # type: ignore[method-assign]
+        model.learn(n_timesteps)
+        s = task_settings(env_id)
+        references = []
+        for k, theta in enumerate(thetas):
+            if env_id.startswith("Cannon"):
+                references.append(exact_reference(env_id, theta, s["std"]))
+            else:
+                extra = collect_batches(env_id, {}, theta, s["std"], s["n"], REF_BATCHES, s["resample"], seed + 7919 * k)
+                references.append(pooled_reference(extra, -1, s["std"]))
+        result = errors_of(env_id, batches, np.array(references), [s["std"]] * len(batches), 1)
+        for label, (sq, cos) in result.items():
+            merged.setdefault(label, []).append((sq, cos))
+    return {label: (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])) for label, parts in merged.items()}
+
+
+def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: int) -> None:
+    base = result["baseline"][0]
+    rng = np.random.default_rng(seed)
+    picks = rng.integers(0, base.size, size=(400, base.size))
+    print(f"\n### {title} ({base.size} batches)\n")
+    print("| configuration | MSE(baseline)/MSE | 95% CI | mean cosine |")
+    print("|---|---|---|---|")
+    for label, (sq, cos) in result.items():
+        boot = base[picks].mean(axis=1) / sq[picks].mean(axis=1)
+        low, high = np.percentile(boot, [2.5, 97.5])
+        print(f"| {label} | {base.mean() / sq.mean():.2f} | {low:.2f}-{high:.2f} | {cos.mean():.2f} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--tasks", nargs="+", default=TASKS)
+    parser.add_argument("--batches", type=int, default=60, help="evaluated batches per fixed policy")
+    parser.add_argument("--seed", type=int, default=1000)
+    parser.add_argument("--along-runs", type=int, default=0, metavar="RUNS", help="also measure along RUNS learning runs")
+    parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"])
+    args = parser.parse_args()
+    for env_id in args.tasks:
+        for policy in args.policies:
+            start = time.perf_counter()
+            result = fixed_policy(env_id, policy, args.batches, args.seed)
+            report(f"{env_id}, {policy} policy, {time.perf_counter() - start:.0f} s", result, args.seed)
+        if args.along_runs:
+            start = time.perf_counter()
+            result = along_runs(env_id, args.along_runs, args.seed)
+            report(f"{env_id}, along {args.along_runs} learning runs, {time.perf_counter() - start:.0f} s", result, args.seed)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,114 @@
+"""Sensor memory: the sensor coefficients of a step fitted on the trials of the steps before it.
+
+Every estimator of the thesis fits its nuisance coefficients, the sensors' among them, on the batch whose
+gradient it estimates: n ~ d trials for d + d_s coefficients, so the fit absorbs the noise it should
+remove. How the sensors relate to the score changes slowly compared with the gradient (thesis chapter 6),
+so the trials of the last K hill-climbing steps can estimate it instead. The step's own batch never
+enters its own coefficients: then they are independent of its eligibilities, and any estimator stays
+unbiased on f - S h whenever the sensors are independent of the exploration, since E[psi s^T] h = 0.
+(When the sensors do depend on the exploration, the bias is E[psi s^T] h, the same as for a fixed h.)
+
+The fit regresses the memory's scores on [one intercept per step, the whole-trial exploration in std
+units (a shared linear term that takes out score spread the exploration caused), the sensors]. Psi is
+independent of S, so neither the shared term nor a gradient that changed between steps biases h; they only
+leave noise. The sensor block's ridge is chosen by leave-one-out on the memory itself.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sb3_rsm.estimators import SENSOR_METHODS
+from sb3_rsm.estimators._linalg import solve_min_norm
+from sb3_rsm.estimators._prior import Prior, fit_with_prior
+
+__all__ = ["SensorMemory", "SensorModel", "options_with_memory"]
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """h, the sensor coefficients, with Lambda_h, their information in trials (the estimators' unit).
+
+    :param coefficients: h, (d_s,)
+    :param information: the Schur complement of the memory fit's normal matrix on the sensor block, (d_s, d_s)
+    :param n_trials: the trials it was fitted on
+    :param ridge: the ridge on h that leave-one-out chose
+    """
+
+    coefficients: np.ndarray
+    information: np.ndarray
+    n_trials: int
+    ridge: float
+
+
+class SensorMemory:
+    """The trials of the last ``size`` hill-climbing steps, and the sensor model fitted on them.
+
+    :param size: K, how many previous steps are remembered (0 keeps none)
+    :param decay: the weight of a step k updates old is ``decay ** (k - 1)``; 1 weighs all K alike
+    """
+
+    def __init__(self, size: int, decay: float = 1.0):
+        if not isinstance(size, int | np.integer) or size < 0:
+            raise ValueError(f"sensor_memory must be an integer >= 0, got {size!r}")
+        if not (np.isfinite(decay) and 0 < decay <= 1):
+            raise ValueError(f"sensor_memory_decay must be in (0, 1], got {decay!r}")
+        self.size, self.decay = int(size), float(decay)
+        self.steps: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque(maxlen=max(self.size, 1))
+
+    @property
+    def n_trials(self) -> int:
+        return sum(len(f) for _, _, f in self.steps) if self.size else 0
+
+    def add(self, psi: np.ndarray, rewards: np.ndarray, sensors: np.ndarray, std: np.ndarray) -> None:
+        """Remember one step's trials: psi (n, T, d), rewards (n, T), sensors (n, d_s), exploration std (d,)."""
+        if self.size:
+            exploration = psi.sum(axis=1) * std  # sum_t eps_t / sigma: N(0, T I) whatever the policy's units
+            self.steps.append((exploration.copy(), np.array(sensors, dtype=np.float64), rewards.sum(axis=1)))
+
+    def fit(self) -> SensorModel | None:
+        """The sensor model of the remembered steps; None until they hold more trials than coefficients."""
+        if not self.steps:
+            return None
+        K, d, d_s = len(self.steps), self.steps[0][0].shape[1], self.steps[0][1].shape[1]
+        rows = self.n_trials
+        with_exploration = rows >= K + d + d_s + 2  # else the shared linear term would eat the degrees of freedom
+        if rows < K + d_s + 2 or d_s == 0:
+            return None
+        blocks, weights = [], []
+        for age, (z, s, _) in enumerate(reversed(self.steps)):
+            intercepts = np.zeros((len(s), K))
+            intercepts[:, age] = 1.0
+            blocks.append(np.hstack([intercepts, z, s] if with_exploration else [intercepts, s]))
+            weights.append(np.full(len(s), self.decay**age))
+        X, w = np.vstack(blocks), np.concatenate(weights)
+        f = np.concatenate([score for _, _, score in reversed(self.steps)])
+        m = X.shape[1]
+        sensor_mask = np.zeros(m, dtype=bool)
+        sensor_mask[m - d_s :] = True
+        coefficients, strengths = fit_with_prior(
+            X[:, None], w[:, None], f[:, None], Prior(np.zeros((m, m)), (("h", sensor_mask, None),))
+        )
+        normal = (X * w[:, None]).T @ X + strengths["h"] * np.diag(sensor_mask.astype(float))
+        other = ~sensor_mask
+        schur = normal[np.ix_(sensor_mask, sensor_mask)] - normal[np.ix_(sensor_mask, other)] @ solve_min_norm(
+            normal[np.ix_(other, other)], normal[np.ix_(other, sensor_mask)]
+        )
+        return SensorModel(coefficients[sensor_mask], (schur + schur.T) / 2, rows, strengths["h"])
+
+
+def options_with_memory(memory: SensorMemory, estimator: str, options: dict[str, Any]) -> dict[str, Any]:
+    """The estimator's options for the next step: the memory's h as the prior mean on the sensor
+    coefficients, and for the sensor estimators its information as the prior's (unchanged while the
+    memory is too small to fit)."""
+    model = memory.fit()
+    if model is None:
+        return options
+    prior = {"sensor_prior_mean": model.coefficients}
+    if estimator in SENSOR_METHODS:
+        prior["sensor_prior_info"] = model.information
+    return options | prior
