@@ -25,7 +25,7 @@ from envs.dart.flight import fly_to_board
 from envs.dart.path import SplinePath
 
 IDS = ("Dart0-v0", "Dart1-v0", "Dart2-v0")
-SENSOR_DIMS = {"Dart0-v0": 0, "Dart1-v0": 9, "Dart2-v0": 10}
+SENSOR_DIMS = {"Dart0-v0": 0, "Dart1-v0": 9, "Dart2-v0": 3}
 
 
 def one_trial(env: gym.Env, action: np.ndarray) -> tuple[np.ndarray, float, dict]:
@@ -62,8 +62,8 @@ def test_info_contract(env_id: str) -> None:
 
 
 def test_pickle_roundtrip() -> None:
-    env = pickle.loads(pickle.dumps(DartEnv(2, n_rbf=2)))
-    assert env.variant == 2 and env.sensor_dim == 7
+    env = pickle.loads(pickle.dumps(DartEnv(2, n_rbf=2, sensor_encoding="release+vpe")))
+    assert env.variant == 2 and env.sensor_dim == 7 and env.sensor_encoding == "release+vpe"
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -180,7 +180,7 @@ def test_release_time_noise_only_in_dart2() -> None:
         times = np.array([one_trial(env, GOOD_KNOTS)[2]["release_time"] for _ in range(200)])
         if expect_noise:
             assert 0.008 < times.std() < 0.012 and abs(times.mean() - 0.2) < 0.003 and np.ptp(times) <= 0.08 + 1e-12
-            assert env.sensor_dim == 10
+            assert env.sensor_dim == 3
         else:
             assert np.all(times == NOMINAL_RELEASE_TIME)
 
@@ -212,7 +212,7 @@ def test_non_finite_actions_raise(bad: float) -> None:
 
 
 def test_unstable_physics_is_flagged_with_a_finite_penalty() -> None:
-    env = DartEnv(2)
+    env = DartEnv(2, sensor_encoding="release+vpe")  # the velocity errors of a diverged trial are replaced too
     m = env.model  # make the PD loop violently unstable: huge gains, no torque limits
     m.jnt_actfrclimited[:] = 0
     m.actuator_gainprm[:3, 0] *= 1e6
@@ -246,3 +246,25 @@ def test_film_last_trial_draws_throw_and_flight() -> None:
     assert len(frames) == 5 and all(f.shape == (72, 96, 3) for f in frames)
     assert np.abs(frames[0].astype(int) - frames[2].astype(int)).sum() > 0  # the arm moved
     assert np.abs(frames[3].astype(int) - frames[4].astype(int)).sum() > 0  # the dart flew
+
+
+def test_sensor_encoding_options() -> None:
+    """Dart2 senses powers of the standardised release offset by default; the v0 combination stays an option."""
+    env = DartEnv(2)
+    env.reset(seed=4)
+    _, _, info = one_trial(env, GOOD_KNOTS)
+    r = (info["release_time"] - NOMINAL_RELEASE_TIME) / 0.01
+    np.testing.assert_allclose(info["sensors"], [r, r**2, r**3], rtol=1e-12)
+    assert "sensed_qpos" in info and "commanded_torque" in info  # the raw streams stay in info
+    legacy = DartEnv(2, sensor_encoding="release+vpe")
+    legacy.reset(seed=4)
+    _, _, info_legacy = one_trial(legacy, GOOD_KNOTS)
+    assert info_legacy["sensors"][0] == pytest.approx(info["release_time"] - NOMINAL_RELEASE_TIME)
+    assert legacy.sensor_dim == 10 and DartEnv(2, sensor_encoding="vpe").sensor_dim == 9
+    assert DartEnv(2, release_degree=5).sensor_dim == 5 and DartEnv(0, sensor_encoding="vpe").sensor_dim == 0
+    with pytest.raises(ValueError, match="only Dart2"):
+        DartEnv(1, sensor_encoding="release")
+    with pytest.raises(ValueError, match="sensor_encoding must be one of"):
+        DartEnv(2, sensor_encoding="gyro")
+    with pytest.raises(ValueError, match="release_degree"):
+        DartEnv(2, release_degree=0)

@@ -78,7 +78,14 @@ def test_sb3_algorithm_runs_on_the_batched_vec_env() -> None:
 
 def test_mixed_variants_and_options_in_one_batch() -> None:
     """Sub-environments of different variants / encodings are grouped, padded and still equal DummyVecEnv."""
-    kwargs = [{"variant": 0}, {"variant": 1}, {"variant": 2}, {"variant": 1, "n_rbf": 2}, {"variant": 2}]
+    kwargs = [
+        {"variant": 0},
+        {"variant": 1},
+        {"variant": 2},
+        {"variant": 1, "n_rbf": 2},
+        {"variant": 2, "sensor_encoding": "release+vpe"},
+        {"variant": 2},
+    ]
     fns = [
         lambda kw=kw: gym.make(f"Dart{kw['variant']}-v0", **{k: v for k, v in kw.items() if k != "variant"}) for kw in kwargs
     ]
@@ -94,7 +101,7 @@ def test_mixed_variants_and_options_in_one_batch() -> None:
             np.testing.assert_array_equal(x, y)
         for ia, ib in zip(a[3], b[3], strict=True):
             np.testing.assert_array_equal(ia["sensors"], ib["sensors"])
-    assert [len(info["sensors"]) for info in b[3]] == [0, 9, 10, 6, 10]
+    assert [len(info["sensors"]) for info in b[3]] == [0, 9, 3, 6, 10, 3]
 
 
 @pytest.mark.parametrize(("n_processes", "nthread"), [(2, 1), (3, 2)])

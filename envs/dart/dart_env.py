@@ -40,10 +40,17 @@ state at the release.
 
 ## Rewards
 
-The reward of the single step is the trial's score ``-d^2`` (m^2), ``d`` the vertical distance between where the
-dart crosses the board's plane and the bull's-eye; ``d`` is capped at ``MISS_CAP`` = 3 m. A dart that never gets
-to the board (released backwards, or landing on the floor first) and a diverged simulation score
-``-MISS_CAP^2 = -9``, the worst score, so scores lie in [-9, 0].
+The reward of the single step is the trial's score ``-min(d, MISS_CAP)^2`` (m^2), ``d`` the vertical distance
+between where the dart crosses the board's plane and the bull's-eye, with ``MISS_CAP`` = 1 m: the thesis's
+``-d^2`` (section 3.2) for every throw that lands within a metre, and -1 for the rest. A dart that never gets to
+the board (released backwards, or landing on the floor first) and a diverged simulation also score
+``-MISS_CAP^2 = -1``, the worst score, so scores lie in [-1, 0]. The cap is below the bull's-eye's height, so a
+dart that just clears the floor at the board's plane (``d`` = 1.73 m) already scores -1, like one that lands just
+short: the score is continuous in the action and the release time, only bounded. Why 1 m and not the v0 cap of
+3 m (-9): in Dart2 an early release (3-4 sigma, one or two trials in a thousand) throws the dart onto the floor; at -9 such
+a trial is 60 standard deviations of the score below the mean and dominates any least-squares fit of the score
+(R^2 of the release-time encoding 0.33 instead of 0.74, see Sensors), at -1 it stays within the spread of the
+ordinary misses (the worst of 2000 default-policy throws that reach the board score -0.85).
 
 ## Starting State
 
@@ -56,7 +63,7 @@ The episode terminates after its only step (the release). It is never truncated.
 ## Information
 
 Every ``step``'s ``info`` holds ``"sensors"`` (1-D float64, length ``env.sensor_dim``), ``"score"``,
-``"miss"`` (signed vertical miss in m, capped at +-3 m, -3 when the board is not reached), ``"reached_board"``,
+``"miss"`` (signed vertical miss in m, capped at +-1 m, -1 when the board is not reached), ``"reached_board"``,
 ``"diverged"``, ``"release_time"``, ``"release_position"`` and ``"release_velocity"`` (world frame, m and m/s),
 and in Dart1/Dart2 the raw streams ``"sensed_qpos"`` (noisy angles at every 1 ms sample from 0 to the release)
 and ``"commanded_torque"`` (the noise-free PD torques at those samples), so other encodings can be computed.
@@ -161,7 +168,9 @@ __all__ = [
     "BOARD_CENTRE_HEIGHT",
     "BOARD_DISTANCE",
     "COCKED_POSTURE",
+    "DEFAULT_ENCODINGS",
     "DEFAULT_KNOTS",
+    "ENCODINGS",
     "EXPLORATION_STD",
     "GOOD_KNOTS",
     "MISS_CAP",
@@ -171,6 +180,7 @@ __all__ = [
     "SENSOR_NOISE_STD",
     "DartEnv",
     "fit_dart_dynamics",
+    "release_features",
 ]
 
 ASSET_PATH = Path(__file__).with_name("assets") / "dart_arm.xml"
@@ -186,8 +196,11 @@ BOARD_DISTANCE = 2.37
 """Horizontal distance from the shoulder to the board's plane (m)."""
 BOARD_CENTRE_HEIGHT = 1.73
 """Height of the bull's-eye above the floor (m)."""
-MISS_CAP = 3.0
-"""Misses are capped at this distance (m); a throw that never reaches the board (or diverges) scores -MISS_CAP^2."""
+MISS_CAP = 1.0
+"""Misses are capped at this distance (m); a throw that never reaches the board (or diverges) scores -MISS_CAP^2.
+
+Below the bull's-eye's height (1.73 m), so a dart that lands on the floor just short of the board scores what one
+just above the floor at the board's plane scores: the score is continuous in the action and the release time."""
 
 DEFAULT_KNOTS = np.array([0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23])
 """The default initial policy (knots joint-major: shoulder 1..3, elbow 1..3, wrist 1..3)."""
@@ -205,9 +218,24 @@ SENSOR_NOISE_STD = 0.002
 EXPLORATION_STD = 0.01
 """Recommended per-knot exploration standard deviation (rad) for the algorithms' configs."""
 
+ENCODINGS: tuple[str, ...] = ("vpe", "release", "release+vpe")
+"""Sensor encodings (``sensor_encoding``): see the module docstring's Sensors section."""
+DEFAULT_ENCODINGS = {0: "none", 1: "vpe", 2: "release"}
+"""The default encoding of each variant (Dart0 senses nothing)."""
+
 _RELEASE_CLIP = 4.0
 _QVEL_LIMIT = 500.0  # rad/s; far beyond any throw, so only unstable physics reaches it
 _SG_WINDOW = 9
+
+
+def release_features(release_time: float, degree: int = 3) -> np.ndarray:
+    """Powers ``r, r^2, .., r^degree`` of the standardised release offset ``r = (t - 0.2 s) / RELEASE_TIME_STD``.
+
+    Independent of the action (the agent does not control the release time), and a polynomial in it captures the
+    miss's non-linear dependence on it (thesis sections 5.3.2 and 5.5).
+    """
+    r = (release_time - NOMINAL_RELEASE_TIME) / RELEASE_TIME_STD
+    return r ** np.arange(1, degree + 1, dtype=np.float64)
 
 
 class DartEnv(SegmentMujocoEnv, EzPickle):
@@ -221,6 +249,9 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
     :param actuator_noise_scale: factor on the stationary standard deviations of zeta and xi (Dart1, Dart2).
     :param width: rendered image width.
     :param height: rendered image height.
+    :param sensor_encoding: ``"vpe"``, ``"release"`` or ``"release+vpe"`` (Dart2 only for the last two); ``None``
+        picks the variant's default, ``"vpe"`` for Dart1 and ``"release"`` for Dart2.
+    :param release_degree: number of powers of the release offset in the ``"release"`` encoding.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -235,12 +266,34 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         actuator_noise_scale: float = 1.0,
         width: int = 480,
         height: int = 360,
+        sensor_encoding: str | None = None,
+        release_degree: int = 3,
     ) -> None:
-        EzPickle.__init__(self, variant, render_mode, n_rbf, dynamics, sensor_noise_std, actuator_noise_scale, width, height)
+        EzPickle.__init__(
+            self,
+            variant,
+            render_mode,
+            n_rbf,
+            dynamics,
+            sensor_noise_std,
+            actuator_noise_scale,
+            width,
+            height,
+            sensor_encoding,
+            release_degree,
+        )
         if variant not in (0, 1, 2):
             raise ValueError(f"variant must be 0, 1 or 2, got {variant!r}")
         if dynamics not in ("regression", "exact"):
             raise ValueError(f"dynamics must be 'regression' or 'exact', got {dynamics!r}")
+        if sensor_encoding is None:
+            sensor_encoding = DEFAULT_ENCODINGS[variant]
+        if sensor_encoding not in (*ENCODINGS, "none"):
+            raise ValueError(f"sensor_encoding must be one of {ENCODINGS}, got {sensor_encoding!r}")
+        if variant == 1 and "release" in sensor_encoding:
+            raise ValueError(f"only Dart2 has a noisy release time to sense, got {sensor_encoding!r} for Dart{variant}")
+        if int(release_degree) < 1:
+            raise ValueError(f"release_degree must be positive, got {release_degree!r}")
         model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
         super().__init__(model, render_mode=render_mode, width=width, height=height, camera="side")
         self.variant = int(variant)
@@ -262,12 +315,16 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         scale = float(actuator_noise_scale)
         self.multiplicative_noise = MULTIPLICATIVE_NOISE._replace(stationary_std=scale * MULTIPLICATIVE_NOISE.stationary_std)
         self.additive_noise = ADDITIVE_NOISE._replace(stationary_std=scale * ADDITIVE_NOISE.stationary_std)
+        self.sensor_encoding = sensor_encoding if self.noisy else "none"  # Dart0 senses nothing
+        self.release_degree = int(release_degree)
         self.encoder: VelocityErrorEncoder | None = None
-        if self.noisy:
+        if "vpe" in self.sensor_encoding:
             dyn: JointDynamics = fit_dart_dynamics() if dynamics == "regression" else ExactDynamics(model, JOINTS)
             rbfs = GaussianRBFs.evenly_spaced(NOMINAL_RELEASE_TIME, n_rbf)
             self.encoder = VelocityErrorEncoder(dyn, rbfs, SavitzkyGolayDifferentiator(self.dt, _SG_WINDOW))
-        self.sensor_dim = (1 if variant == 2 else 0) + (self.encoder.dim if self.encoder is not None else 0)
+        n_release = {"release": self.release_degree, "release+vpe": 1}.get(self.sensor_encoding, 0)
+        self.sensor_dim: int = n_release + (self.encoder.dim if self.encoder is not None else 0)
+        """Length of ``info["sensors"]``."""
 
         ranges = model.jnt_range[[model.joint(j).id for j in JOINTS]]
         self._knot_low = np.repeat(ranges[:, 0] - np.pi, N_KNOTS)
@@ -285,7 +342,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self._plan: dict[str, Any] | None = None
         self._rbf_basis = None if self.encoder is None else self.encoder.rbfs.basis(self.sample_times)
         # environments with equal configurations are vectorised together
-        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale)
+        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale, self.sensor_encoding, self.release_degree)
         self.last_trial: dict[str, Any] | None = None
 
     # -------------------------------------------------------------------------------------------- gym interface
@@ -386,15 +443,17 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         for b, env in enumerate(envs):
             env._plan["joint_states"] = joint_states[b]
             env._plan["diverged"] = bool(first_bad[b] < env._plan["n_steps"])
-        if env0.encoder is None:
+        if not env0.noisy:
             return
         qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
         q_sensed = qpos + np.stack([env._plan["sensor_noise"] for env in envs])
         tau_cmd = env0.pd.commanded_torque(np.stack([env._plan["q_des"] for env in envs]), qpos, qvel)
         # each encoding uses the samples up to its release, 0 .. floor(t_release / dt)
         last = np.array([min(int(np.floor(env._plan["release_time"] / env0.dt + 1e-9)), n_steps) for env in envs])
-        with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
-            features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
+        features = np.zeros((len(envs), 0))
+        if env0.encoder is not None:
+            with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
+                features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
         for b, env in enumerate(envs):
             env._plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
 
@@ -451,13 +510,16 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
             "release_velocity": velocity,
         }
         features = []
-        if self.variant == 2:
+        if self.sensor_encoding == "release":
+            features.append(release_features(release_time, self.release_degree))
+        elif self.sensor_encoding == "release+vpe":  # the v0 encoding: the offset in seconds, then the errors
             features.append(np.array([release_time - NOMINAL_RELEASE_TIME]))
-        if self.encoder is not None:
+        if self.noisy:
             encoded, info["sensed_qpos"], info["commanded_torque"] = plan["encoding"]
-            if diverged or not np.isfinite(encoded).all():
-                encoded = np.zeros(self.encoder.dim)
-            features.append(encoded)
+            if self.encoder is not None:
+                if diverged or not np.isfinite(encoded).all():
+                    encoded = np.zeros(self.encoder.dim)
+                features.append(encoded)
             if diverged:
                 info["sensed_qpos"] = np.nan_to_num(info["sensed_qpos"], posinf=0.0, neginf=0.0)
                 info["commanded_torque"] = np.nan_to_num(info["commanded_torque"], posinf=0.0, neginf=0.0)
