@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from envs.dart import DEFAULT_KNOTS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
-from envs.dart.calibration import trial_scores
+from envs.dart.calibration import encoding_statistics, trial_scores
 
 N_TRIALS = 300
 
@@ -88,3 +88,22 @@ def test_environment_noise_perturbs_the_score_at_least_as_much_as_exploration() 
     print(f"Dart1 noise {dart1.std():.5f}, Dart2 noise {dart2.std():.5f}")
     assert dart1.std() >= explore.std() and dart2.std() >= 5 * explore.std()
     assert -dart1.mean() >= -explore.mean()
+
+
+# Seeded values of envs.dart.calibration.encoding_statistics(variant, default encoding, DEFAULT_KNOTS, 500 trials),
+# each with its bootstrap standard error: the docstring's R^2 table at a quarter of its size.
+PINNED = {
+    1: {"score": (0.781, 0.020), "outcome": (0.788, 0.019), "chance": (0.036, 0.013)},
+    2: {"score": (0.851, 0.019), "outcome": (0.940, 0.007), "chance": (0.021, 0.014)},
+}
+
+
+@pytest.mark.parametrize("variant", [1, 2])
+def test_default_encoding_r2_is_pinned(variant: int) -> None:
+    """R^2 of the score and the miss on the default encoding at the initial policy, and its chance-level R^2 on Psi."""
+    stats = encoding_statistics(variant, DartEnv(variant).sensor_encoding, DEFAULT_KNOTS, n_trials=500, seed=0, n_boot=50)
+    print(f"\nDart{variant}: " + ", ".join(f"{k} {v}" for k, v in stats.items()))
+    for key, (value, se) in PINNED[variant].items():
+        assert stats[key].value == pytest.approx(value, abs=3 * se), key
+    assert stats["score"].value > 0.6  # the issue's target at the initial policy
+    assert stats["chance"].value < 3 * 9 / 500

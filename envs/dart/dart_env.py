@@ -19,7 +19,7 @@ end velocity, which matters only for late releases in Dart2.
 |---|---|---|
 | ``Dart0-v0`` | none | none (0) |
 | ``Dart1-v0`` | OU actuator noise (additive, multiplicative); noisy angle sensors | velocity prediction error on RBFs (9) |
-| ``Dart2-v0`` | as Dart1, plus release-time noise (sigma = 0.01 s) | centred release time, then Dart1's (10) |
+| ``Dart2-v0`` | as Dart1, plus release-time noise (sigma = 0.01 s) | powers of the release-time offset (3) |
 
 Exploration noise is the algorithm's business; the environment executes the action it is given.
 
@@ -70,18 +70,46 @@ and ``"commanded_torque"`` (the noise-free PD torques at those samples), so othe
 
 ## Sensors (thesis section 5.3)
 
-Dart2's first feature is the actual release time minus 0.2 s, independent of the action by construction.
-Dart1 and Dart2 then carry the velocity prediction error of eq. 5.6-5.8: the sensed angles are differentiated
-by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed state and the
-commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process at first use
-in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around the default
-policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected on
-``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major. At the good policy and
-a fixed action the 9 features explain about two thirds of the variance of the miss in Dart1 (R^2 of a linear
-fit over 300 trials), the 10 of Dart2 over 80 % (the release time alone about 80 %), while a regression of each
-feature on the exploration eligibilities has R^2 at the level of chance (0.01 to 0.06 against 0.03 expected by
-chance with 300 trials); see ``tests/test_dart_sensors.py``. Only the samples up to the release enter the
-encoding (in Dart2 their number varies with the release time).
+``sensor_encoding`` picks the features (``info["sensors"]``); the raw streams stay in ``info`` whatever it is.
+
+* ``"vpe"`` (Dart1's default): the velocity prediction error of eq. 5.6-5.8. The sensed angles are
+  differentiated by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed
+  state and the commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process
+  at first use in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around
+  the default policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected
+  on ``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major: 9 features. Only
+  the samples up to the release enter (in Dart2 their number varies with the release time).
+* ``"release"`` (Dart2's default, the thesis's Dart2 sensor, sections 5.3.2 and 5.5): ``r, r^2, r^3`` with
+  ``r = (t_release - 0.2 s) / 0.01 s`` the standardised release offset (``release_degree`` = 3 powers). The
+  agent does not control the release time, so the features are independent of the action by construction; the
+  miss is far from linear in the release time (an early release throws low and short), and the powers capture
+  that: R^2 of the score 0.58 on ``r`` alone, 0.59 on two powers, 0.74 on three, 0.78 on four (2000 trials at the
+  default policy).
+* ``"release+vpe"`` (Dart2 only): v0's Dart2 encoding, the offset ``t_release - 0.2`` (s) and then the 9 velocity
+  errors (10 features). The velocity errors add nothing the release time does not already explain in Dart2
+  (the release-time noise dominates) and cost the regression 7 more unknowns at n = 12, d = 9.
+
+R^2 of a linear least-squares fit (with intercept) of the score and of the signed miss on the features, at a
+fixed policy (environment noise only, 2000 trials each), and the largest R^2 of one feature regressed on the
+exploration eligibilities ``Psi`` of 2000 trials exploring with ``EXPLORATION_STD`` (chance level about 9 / 2000
+= 0.0045); +- bootstrap standard errors (``python -m envs.dart.calibration``, :mod:`envs._mujoco.encoding_stats`):
+
+| task | encoding (d_s) | policy | R^2 score | R^2 miss | max R^2 on Psi |
+|---|---|---|---|---|---|
+| Dart1 | vpe (9) | initial | 0.771 +- 0.014 | 0.791 +- 0.009 | 0.009 +- 0.004 |
+| Dart1 | vpe (9) | good | 0.293 +- 0.029 | 0.693 +- 0.012 | 0.010 +- 0.004 |
+| Dart2 | release (3) | initial | 0.737 +- 0.049 | 0.934 +- 0.007 | 0.007 +- 0.003 |
+| Dart2 | release (3) | good | 0.790 +- 0.055 | 0.945 +- 0.006 | 0.007 +- 0.003 |
+| Dart2 | release+vpe (10) | initial | 0.615 +- 0.025 | 0.721 +- 0.053 | 0.011 +- 0.004 |
+| Dart2 | release+vpe (10) | good | 0.210 +- 0.052 | 0.772 +- 0.046 | 0.011 +- 0.004 |
+| Dart2 | vpe (9) | initial | 0.026 +- 0.008 | 0.014 +- 0.006 | 0.011 +- 0.004 |
+| Dart2 | vpe (9) | good | 0.002 +- 0.003 | 0.015 +- 0.006 | 0.011 +- 0.004 |
+
+"initial" is ``DEFAULT_KNOTS``, "good" ``GOOD_KNOTS``. At the good policy the miss is centred on zero, so the
+score ``-d^2`` is quadratic in it and a linear fit explains less of the score than of the miss (Dart1); in Dart2
+the powers of the release offset capture that too. With v0's 3 m cap (a throw off the board scoring -9) the
+``release+vpe`` encoding explained 0.18 +- 0.11 of the score at the initial policy and 0.02 +- 0.12 at the good
+one: a few early releases dominated the fit. ``tests/test_dart_sensors.py`` pins the defaults' values.
 
 ## Calibration
 
@@ -103,14 +131,14 @@ the bull's-eye; ``GOOD_KNOTS`` (found from it by a root search along the gradien
 4 cm per 0.01 rad of knot (gradient norm 4.0 m/rad).
 
 Exploration: ``EXPLORATION_STD`` = 0.01 rad per knot is the recommended ``Sigma_e = 0.01^2 I`` for the zoo
-configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``):
+configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``; scores with the 1 m cap):
 
     good policy (GOOD_KNOTS)          mean score   std score  RMS miss  std miss
     Dart0, exploration only             -0.00166     0.00240    0.0407    0.0407
     Dart1, environment noise only       -0.00198     0.00399    0.0445    0.0437
     Dart1, both                         -0.00370     0.00596    0.0608    0.0605
-    Dart2, environment noise only       -0.04712     0.09141    0.2171    0.2123
-    Dart2, both                         -0.04928     0.09214    0.2220    0.2167
+    Dart2, environment noise only       -0.04694     0.08913    0.2167    0.2118
+    Dart2, both                         -0.04913     0.09034    0.2217    0.2164
 
     default policy (DEFAULT_KNOTS)    mean score   std score  RMS miss  std miss
     Dart0, exploration only             -0.13339     0.02554    0.3652    0.0351
