@@ -102,3 +102,30 @@ def test_bad_encoding_arguments():
     with pytest.raises(ValueError):
         QuadrupedEnv(2, noise_scale=-1.0)
     assert QuadrupedEnv(0, sensor_encoding="vpe").sensor_dim == 0  # no sensors without noise
+
+
+def test_phase_encoding_is_the_force_at_the_gait_frequency():
+    env = QuadrupedEnv(2, sensor_encoding="phase")
+    env.reset(seed=2)
+    _, _, _, _, info = env.step(default_action())
+    times = env.dt * np.arange(env.trial_steps)
+    weight = env.model.body_subtreemass[1] * 9.81
+    w = 2 * np.pi / 0.3
+    forces = info["foot_force"]
+    expected = np.concatenate([forces.T @ np.cos(w * times), forces.T @ np.sin(w * times)]) / (weight * len(times))
+    assert env.sensor_dim == 8
+    np.testing.assert_allclose(info["sensors"], expected, rtol=1e-10, atol=1e-15)
+
+
+# Seeded encoding_statistics(2, "feet", default_action(), 150 trials): value and bootstrap standard error.
+PINNED_FEET = {"score": (0.339, 0.133), "outcome": (0.339, 0.133), "chance": (0.162, 0.049)}
+
+
+def test_default_encoding_r2_is_pinned():
+    """R^2 of the distance on the foot forces at the default gait, and their chance-level R^2 on the exploration."""
+    from envs.quadruped.calibration import encoding_statistics
+
+    stats = encoding_statistics(2, "feet", default_action(), n_trials=150, seed=0, n_boot=50)
+    print("\nQuadruped2, feet: " + ", ".join(f"{k} {v}" for k, v in stats.items()))
+    for key, (value, se) in PINNED_FEET.items():
+        assert stats[key].value == pytest.approx(value, abs=3 * se), key

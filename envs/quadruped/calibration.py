@@ -4,19 +4,39 @@
   (how :data:`~envs.quadruped.gait.FAST_ACTION` was found).
 * :func:`exploration_spread` / :func:`noise_spread`: how much exploration noise and the Quadruped2/3 noise
   perturb the score around a policy, for the calibration table.
+* :func:`encoding_statistics` / :func:`encoding_table`: for Quadruped2/3 and each sensor encoding, the R^2 of the
+  score and of the distance on the sensors at a fixed policy, and the largest R^2 of one feature on the exploration
+  (:mod:`envs._mujoco.encoding_stats`).
 
-Run ``python -m envs.quadruped.calibration`` to print the table (about a minute on one core).
+Run ``python -m envs.quadruped.calibration`` to print the R^2 table (about 10 minutes) and
+``python -m envs.quadruped.calibration --noise`` for the noise table (about a minute).
 """
 
 from __future__ import annotations
 
+import functools
+import sys
 from typing import NamedTuple
 
 import numpy as np
 
+from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
 from envs.quadruped.env import EXPLORATION_STD, QuadrupedEnv
+from envs.quadruped.gait import FAST_ACTION, default_action
+from envs.quadruped.sensors import ENCODINGS
 
-__all__ = ["ClimbResult", "calibration_table", "exploration_spread", "hill_climb", "noise_spread", "trial_scores"]
+__all__ = [
+    "ClimbResult",
+    "calibration_table",
+    "encoding_statistics",
+    "encoding_table",
+    "exploration_spread",
+    "hill_climb",
+    "noise_spread",
+    "trial_scores",
+]
+
+POLICIES = {"initial": default_action(), "good": FAST_ACTION}
 
 
 def trial_scores(env: QuadrupedEnv, actions: np.ndarray, seeds: np.ndarray | None = None) -> np.ndarray:
@@ -110,8 +130,49 @@ def calibration_table(policies: dict[str, np.ndarray], sigma_e: float = EXPLORAT
     return "\n".join(lines)
 
 
-if __name__ == "__main__":
-    from envs.quadruped.gait import FAST_ACTION, default_action
+def encoding_statistics(
+    variant: int, encoding: str, policy: np.ndarray, n_trials: int = 300, seed: int = 0, n_boot: int = 200
+) -> dict[str, Estimate]:
+    """:func:`~envs._mujoco.encoding_stats.encoding_report` of one encoding at one policy (Quadruped2 or 3).
 
-    d = default_action()
-    print(calibration_table({"default": d, "halfway to FAST_ACTION": 0.5 * (d + FAST_ACTION), "FAST_ACTION": FAST_ACTION}))
+    The exploring trials use ``EXPLORATION_STD`` (the zoo configs' value), drawn afresh at every decision as the
+    zoo's ``resample: step``; in Quadruped3 each feature is regressed on the trial's summed eligibilities (24
+    columns, so the chance level stays ``24 / N`` instead of ``240 / N``). The outcome is the distance
+    (``x_position`` at the end), which equals the score except in a diverged trial.
+    """
+    make = functools.partial(QuadrupedEnv, variant, sensor_encoding=encoding, record_streams=False)
+    fixed = collect_trials(make, policy, n_trials, 0.0, seed=seed, outcome_key="x_position")
+    exploring = collect_trials(make, policy, n_trials, EXPLORATION_STD, seed=seed + 10 * n_trials, outcome_key="x_position")
+    n_decisions = exploring.psi.shape[1] // len(policy)
+    exploring = exploring._replace(psi=exploring.psi.reshape(len(exploring.psi), n_decisions, -1).sum(axis=1))
+    return encoding_report(fixed, exploring, n_boot)
+
+
+ENCODING_ROWS: tuple[tuple[int, str], ...] = (*((2, e) for e in ENCODINGS), (3, "feet"), (3, "phase"))
+"""(variant, encoding) rows of the R^2 table: at a fixed policy Quadruped3's trials equal Quadruped2's (same seeds),
+so only its chance level differs, and it is measured for the default and the ``"phase"`` encoding."""
+
+
+def encoding_table(n_trials: int = 300, seed: int = 0, rows: tuple[tuple[int, str], ...] = ENCODING_ROWS) -> str:
+    """The Markdown R^2 table of :class:`~envs.quadruped.env.QuadrupedEnv`'s docstring (rows printed as they come)."""
+    lines = [
+        f"| task | encoding (d_s) | policy | R^2 score | R^2 distance | max R^2 on Psi (chance {24 / n_trials:.3f}) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for variant, encoding in rows:
+        d_s = QuadrupedEnv(variant, sensor_encoding=encoding, record_streams=False).sensor_dim
+        for name, policy in POLICIES.items():
+            r = encoding_statistics(variant, encoding, policy, n_trials, seed)
+            row = f"| Quadruped{variant} | {encoding} ({d_s}) | {name} | {r['score']} | {r['outcome']} | {r['chance']} |"
+            lines.append(row)
+            print(row, flush=True)
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    if "--noise" in sys.argv:
+        d = default_action()
+        print(calibration_table({"default": d, "halfway to FAST_ACTION": 0.5 * (d + FAST_ACTION), "FAST_ACTION": FAST_ACTION}))
+    else:
+        print(f"R^2 of the sensors, 300 fixed-policy and 300 exploring trials (std {EXPLORATION_STD}); +- bootstrap SE")
+        encoding_table()

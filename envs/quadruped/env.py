@@ -99,13 +99,47 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
 
     With the recommended exploration :data:`EXPLORATION_STD` = 0.01 rad per parameter (zoo configs), the noise
     of Quadruped2/3 perturbs the score at least as much as the exploration does everywhere along the way, the
-    regime of chapter 5. The noise also slows the robot (it stumbles and veers); the sensors explain part of
-    the perturbation (about 20-40 % of its variance at the default, adjusted R^2 of the 8 foot-force features)
-    while being uncorrelated with the exploration (tests/test_quadruped_sensors.py).
+    regime of chapter 5. The noise also slows the robot (it stumbles and veers); how much of that the sensors
+    explain is in the Sensors section.
 
     Noise of Quadruped2/3: :data:`MULTIPLICATIVE_NOISE` (stationary std 0.3) and :data:`ADDITIVE_NOISE`
     (5 N m), both OU processes with rate 1/s, independent per joint; sensed joint angles carry white noise of
     :data:`JOINT_ANGLE_NOISE_STD` = 0.001 rad. ``noise_scale`` multiplies all three.
+
+    ## Sensors
+
+    ``info["sensors"]`` of Quadruped2/3 encodes what the robot senses (section 5.3, :mod:`envs.quadruped.sensors`);
+    the default is the thesis's (section 5.5), the upward foot forces averaged under ``n_rbf`` = 2 Gaussians in
+    time. R^2 of a linear least-squares fit (with intercept) of the score and of the distance on the features at a
+    fixed policy (environment noise only), and the largest R^2 of one feature regressed on the eligibilities of
+    trials exploring with :data:`EXPLORATION_STD` (drawn afresh at every decision in Quadruped3, regressed there on
+    their sum over the trial; chance level about 24 / N), 300 trials each, +- bootstrap standard errors
+    (``python -m envs.quadruped.calibration``, :mod:`envs._mujoco.encoding_stats`):
+
+    | task | encoding (d_s) | policy | R^2 score (= distance) | max R^2 on Psi (chance 24 / N) |
+    |---|---|---|---|---|
+    | Quadruped2 | feet (8) | initial | 0.437 +- 0.116 | 0.103 +- 0.035 (0.080) |
+    | Quadruped2 | feet (8) | good | 0.441 +- 0.058 | 0.143 +- 0.038 (0.080) |
+
+    Other encodings, one seeded run of 1000 fixed-policy and 1000 exploring trials each (no standard errors yet;
+    the same trials for every encoding; chance 24 / 1000 = 0.024):
+
+    | encoding (d_s) | R^2 score, initial | max R^2 on Psi, initial | R^2 score, good | max R^2 on Psi, good |
+    |---|---|---|---|---|
+    | feet (8) | 0.137 | 0.034 | 0.418 | 0.035 |
+    | feet, 4 RBFs of double width (16) | 0.183 | - | 0.462 | - |
+    | vpe, 1 RBF (16) | 0.139 | 0.045 | 0.217 | 0.035 |
+    | vpe, 2 RBFs (32) | 0.158 | 0.044 | 0.250 | 0.034 |
+    | feet + vpe with 1 RBF (24) | 0.291 | 0.045 | 0.464 | 0.035 |
+    | phase (8) | 0.667 | 0.516 | 0.664 | 0.042 |
+
+    The foot forces' R^2 at the default gait depends strongly on the sample (0.14 on one range of seeds, 0.44 on
+    another): a few stumbling trials carry much of the distance's variance. Averages under broad RBFs lose what
+    matters most, the timing of the footfalls: the ``"phase"`` encoding (the loading's Fourier coefficients at the
+    gait frequency) explains two thirds of the noise at both policies, but at the slow default gait the action
+    sets that timing too (swing amplitudes of a few hundredths of a radian against an exploration of 0.01), so
+    its features are far from chance level there; at the fast gait they are near it. No encoding tried reaches
+    R^2 0.5 at the default gait with every feature at chance level; ``"feet"`` stays the default.
 
     ## Action Space
 
@@ -158,9 +192,9 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
 
     :param variant: 0, 1, 2 or 3 (see the table).
     :param render_mode: ``None`` or ``"rgb_array"`` (offscreen).
-    :param sensor_encoding: ``"feet"``, ``"vpe"`` or ``"feet+vpe"`` (see :mod:`envs.quadruped.sensors`);
-        Quadruped2/3 only. The velocity prediction error fits its regression once per process (about 1 s) and
-        adds about 15 ms per trial; here it explains the score less well than the foot forces.
+    :param sensor_encoding: ``"feet"``, ``"vpe"``, ``"feet+vpe"`` or ``"phase"`` (see :mod:`envs.quadruped.sensors`
+        and the Sensors section); Quadruped2/3 only. The velocity prediction error fits its regression once per
+        process (about 1 s) and adds about 15 ms per trial.
     :param n_rbf: Gaussian RBFs per sensed curve.
     :param noise_scale: factor on all the noise of Quadruped2/3 (actuator and sensor); 0 switches it off.
     :param record_streams: put the raw streams in ``info``.

@@ -11,6 +11,13 @@ Both encodings reduce a whole trial's curves to a few numbers by Gaussian RBFs e
   visits (:func:`regression_dynamics`), with the torso held level: the model never sees the torso's absolute
   rotation, as in the thesis.
 * ``"feet+vpe"``: both.
+* ``"phase"``: the contact timing, as the phase and strength of each foot's loading at the gait frequency: the
+  weight-normalised force's Fourier coefficients ``mean(F cos(w t)) / W`` and ``mean(F sin(w t)) / W`` at
+  ``w = 2 pi / 0.3 s``, ``2 * 4`` numbers (``n_rbf`` is not used). It explains far more of the distance's noise than
+  the RBF averages (R^2 about 0.67 against 0.14 at the default gait, 0.66 against 0.42 at the fast one), but the
+  agent's own action sets the gait's phase: at the slow default gait, whose swing amplitudes are a few hundredths
+  of a radian, the exploration explains up to half of a feature's variance (at the fast gait it is near chance);
+  see the R^2 table of :class:`~envs.quadruped.env.QuadrupedEnv`.
 
 In a multi-decision trial each step reports the projection of the data sensed so far (a bump's sum runs only
 over the samples seen), so the terminal step carries the complete encoding.
@@ -26,11 +33,12 @@ import numpy as np
 from envs._mujoco.dynamics import RegressionDynamics
 from envs._mujoco.rollout import BatchRollout
 from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
+from envs.quadruped.gait import GAIT_FREQUENCY
 from envs.quadruped.model import JOINT_NAMES, LEGS
 
-__all__ = ["ENCODINGS", "FootForceEncoder", "TrialEncoder", "regression_dynamics"]
+__all__ = ["ENCODINGS", "FootForceEncoder", "FootPhaseEncoder", "TrialEncoder", "regression_dynamics"]
 
-ENCODINGS: tuple[str, ...] = ("feet", "vpe", "feet+vpe")
+ENCODINGS: tuple[str, ...] = ("feet", "vpe", "feet+vpe", "phase")
 
 
 class FootForceEncoder:
@@ -57,6 +65,28 @@ class FootForceEncoder:
         return proj.reshape(-1)
 
 
+class FootPhaseEncoder:
+    """Foot-force curves -> their weight-normalised Fourier coefficients at the gait frequency (cos, then sin).
+
+    :param times: ``(T,)`` sample times of a whole trial (the mean runs over all of them).
+    :param weight: the robot's weight (N).
+    :param frequency: angular gait frequency (rad/s).
+    """
+
+    def __init__(self, times: np.ndarray, weight: float, frequency: float) -> None:
+        phase = frequency * np.asarray(times)
+        self._basis = np.column_stack([np.cos(phase), np.sin(phase)]) / (weight * len(times))
+
+    @property
+    def dim(self) -> int:
+        """Number of features."""
+        return 2 * len(LEGS)
+
+    def encode(self, forces: np.ndarray) -> np.ndarray:
+        """Features (all cosines, then all sines) of the first ``len(forces)`` samples ``(t, 4)`` of the trial."""
+        return (self._basis[: len(forces)].T @ forces).reshape(-1)
+
+
 class TrialEncoder:
     """The ``info["sensors"]`` vector of a trial from its raw streams.
 
@@ -73,11 +103,13 @@ class TrialEncoder:
             raise ValueError(f"n_rbf must be positive, got {n_rbf}")
         duration = model.opt.timestep * len(force_times)
         rbfs = GaussianRBFs.evenly_spaced(duration, n_rbf)
-        self.feet = None
+        self.feet: FootForceEncoder | FootPhaseEncoder | None = None
         self.vpe = None
+        weight = float(model.body_subtreemass[1]) * float(-model.opt.gravity[2])
         if "feet" in encoding:
-            weight = float(model.body_subtreemass[1]) * float(-model.opt.gravity[2])
             self.feet = FootForceEncoder(rbfs, force_times, weight)
+        elif encoding == "phase":
+            self.feet = FootPhaseEncoder(force_times, weight, GAIT_FREQUENCY)
         if "vpe" in encoding:
             self.vpe = VelocityErrorEncoder(regression_dynamics(), rbfs, SavitzkyGolayDifferentiator(model.opt.timestep))
 
