@@ -19,7 +19,7 @@ end velocity, which matters only for late releases in Dart2.
 |---|---|---|
 | ``Dart0-v0`` | none | none (0) |
 | ``Dart1-v0`` | OU actuator noise (additive, multiplicative); noisy angle sensors | velocity prediction error on RBFs (9) |
-| ``Dart2-v0`` | as Dart1, plus release-time noise (sigma = 0.01 s) | centred release time, then Dart1's (10) |
+| ``Dart2-v0`` | as Dart1, plus release-time noise (sigma = 0.01 s) | powers of the release-time offset (3) |
 
 Exploration noise is the algorithm's business; the environment executes the action it is given.
 
@@ -40,10 +40,17 @@ state at the release.
 
 ## Rewards
 
-The reward of the single step is the trial's score ``-d^2`` (m^2), ``d`` the vertical distance between where the
-dart crosses the board's plane and the bull's-eye; ``d`` is capped at ``MISS_CAP`` = 3 m. A dart that never gets
-to the board (released backwards, or landing on the floor first) and a diverged simulation score
-``-MISS_CAP^2 = -9``, the worst score, so scores lie in [-9, 0].
+The reward of the single step is the trial's score ``-min(d, MISS_CAP)^2`` (m^2), ``d`` the vertical distance
+between where the dart crosses the board's plane and the bull's-eye, with ``MISS_CAP`` = 1 m: the thesis's
+``-d^2`` (section 3.2) for every throw that lands within a metre, and -1 for the rest. A dart that never gets to
+the board (released backwards, or landing on the floor first) and a diverged simulation also score
+``-MISS_CAP^2 = -1``, the worst score, so scores lie in [-1, 0]. The cap is below the bull's-eye's height, so a
+dart that just clears the floor at the board's plane (``d`` = 1.73 m) already scores -1, like one that lands just
+short: the score is continuous in the action and the release time, only bounded. Why 1 m and not the v0 cap of
+3 m (-9): in Dart2 an early release (3-4 sigma, one or two trials in a thousand) throws the dart onto the floor; at -9 such
+a trial is 60 standard deviations of the score below the mean and dominates any least-squares fit of the score
+(R^2 of the release-time encoding 0.33 instead of 0.74, see Sensors), at -1 it stays within the spread of the
+ordinary misses (the worst of 2000 default-policy throws that reach the board score -0.85).
 
 ## Starting State
 
@@ -56,25 +63,53 @@ The episode terminates after its only step (the release). It is never truncated.
 ## Information
 
 Every ``step``'s ``info`` holds ``"sensors"`` (1-D float64, length ``env.sensor_dim``), ``"score"``,
-``"miss"`` (signed vertical miss in m, capped at +-3 m, -3 when the board is not reached), ``"reached_board"``,
+``"miss"`` (signed vertical miss in m, capped at +-1 m, -1 when the board is not reached), ``"reached_board"``,
 ``"diverged"``, ``"release_time"``, ``"release_position"`` and ``"release_velocity"`` (world frame, m and m/s),
 and in Dart1/Dart2 the raw streams ``"sensed_qpos"`` (noisy angles at every 1 ms sample from 0 to the release)
 and ``"commanded_torque"`` (the noise-free PD torques at those samples), so other encodings can be computed.
 
 ## Sensors (thesis section 5.3)
 
-Dart2's first feature is the actual release time minus 0.2 s, independent of the action by construction.
-Dart1 and Dart2 then carry the velocity prediction error of eq. 5.6-5.8: the sensed angles are differentiated
-by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed state and the
-commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process at first use
-in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around the default
-policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected on
-``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major. At the good policy and
-a fixed action the 9 features explain about two thirds of the variance of the miss in Dart1 (R^2 of a linear
-fit over 300 trials), the 10 of Dart2 over 80 % (the release time alone about 80 %), while a regression of each
-feature on the exploration eligibilities has R^2 at the level of chance (0.01 to 0.06 against 0.03 expected by
-chance with 300 trials); see ``tests/test_dart_sensors.py``. Only the samples up to the release enter the
-encoding (in Dart2 their number varies with the release time).
+``sensor_encoding`` picks the features (``info["sensors"]``); the raw streams stay in ``info`` whatever it is.
+
+* ``"vpe"`` (Dart1's default): the velocity prediction error of eq. 5.6-5.8. The sensed angles are
+  differentiated by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed
+  state and the commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process
+  at first use in about 0.1 s from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around
+  the default policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected
+  on ``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major: 9 features. Only
+  the samples up to the release enter (in Dart2 their number varies with the release time).
+* ``"release"`` (Dart2's default, the thesis's Dart2 sensor, sections 5.3.2 and 5.5): ``r, r^2, r^3`` with
+  ``r = (t_release - 0.2 s) / 0.01 s`` the standardised release offset (``release_degree`` = 3 powers). The
+  agent does not control the release time, so the features are independent of the action by construction; the
+  miss is far from linear in the release time (an early release throws low and short), and the powers capture
+  that: R^2 of the score 0.58 on ``r`` alone, 0.59 on two powers, 0.74 on three, 0.78 on four (2000 trials at the
+  default policy).
+* ``"release+vpe"`` (Dart2 only): v0's Dart2 encoding, the offset ``t_release - 0.2`` (s) and then the 9 velocity
+  errors (10 features). The velocity errors add nothing the release time does not already explain in Dart2
+  (the release-time noise dominates) and cost the regression 7 more unknowns at n = 12, d = 9.
+
+R^2 of a linear least-squares fit (with intercept) of the score and of the signed miss on the features, at a
+fixed policy (environment noise only, 2000 trials each), and the largest R^2 of one feature regressed on the
+exploration eligibilities ``Psi`` of 2000 trials exploring with ``EXPLORATION_STD`` (chance level about 9 / 2000
+= 0.0045); +- bootstrap standard errors (``python -m envs.dart.calibration``, :mod:`envs._mujoco.encoding_stats`):
+
+| task | encoding (d_s) | policy | R^2 score | R^2 miss | max R^2 on Psi |
+|---|---|---|---|---|---|
+| Dart1 | vpe (9) | initial | 0.771 +- 0.014 | 0.791 +- 0.009 | 0.009 +- 0.004 |
+| Dart1 | vpe (9) | good | 0.293 +- 0.029 | 0.693 +- 0.012 | 0.010 +- 0.004 |
+| Dart2 | release (3) | initial | 0.737 +- 0.049 | 0.934 +- 0.007 | 0.007 +- 0.003 |
+| Dart2 | release (3) | good | 0.790 +- 0.055 | 0.945 +- 0.006 | 0.007 +- 0.003 |
+| Dart2 | release+vpe (10) | initial | 0.615 +- 0.025 | 0.721 +- 0.053 | 0.011 +- 0.004 |
+| Dart2 | release+vpe (10) | good | 0.210 +- 0.052 | 0.772 +- 0.046 | 0.011 +- 0.004 |
+| Dart2 | vpe (9) | initial | 0.026 +- 0.008 | 0.014 +- 0.006 | 0.011 +- 0.004 |
+| Dart2 | vpe (9) | good | 0.002 +- 0.003 | 0.015 +- 0.006 | 0.011 +- 0.004 |
+
+"initial" is ``DEFAULT_KNOTS``, "good" ``GOOD_KNOTS``. At the good policy the miss is centred on zero, so the
+score ``-d^2`` is quadratic in it and a linear fit explains less of the score than of the miss (Dart1); in Dart2
+the powers of the release offset capture that too. With v0's 3 m cap (a throw off the board scoring -9) the
+``release+vpe`` encoding explained 0.18 +- 0.11 of the score at the initial policy and 0.02 +- 0.12 at the good
+one: a few early releases dominated the fit. ``tests/test_dart_sensors.py`` pins the defaults' values.
 
 ## Calibration
 
@@ -96,14 +131,14 @@ the bull's-eye; ``GOOD_KNOTS`` (found from it by a root search along the gradien
 4 cm per 0.01 rad of knot (gradient norm 4.0 m/rad).
 
 Exploration: ``EXPLORATION_STD`` = 0.01 rad per knot is the recommended ``Sigma_e = 0.01^2 I`` for the zoo
-configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``):
+configs. Score statistics over 2000 trials per row (``python -m envs.dart.calibration``; scores with the 1 m cap):
 
     good policy (GOOD_KNOTS)          mean score   std score  RMS miss  std miss
     Dart0, exploration only             -0.00166     0.00240    0.0407    0.0407
     Dart1, environment noise only       -0.00198     0.00399    0.0445    0.0437
     Dart1, both                         -0.00370     0.00596    0.0608    0.0605
-    Dart2, environment noise only       -0.04712     0.09141    0.2171    0.2123
-    Dart2, both                         -0.04928     0.09214    0.2220    0.2167
+    Dart2, environment noise only       -0.04694     0.08913    0.2167    0.2118
+    Dart2, both                         -0.04913     0.09034    0.2217    0.2164
 
     default policy (DEFAULT_KNOTS)    mean score   std score  RMS miss  std miss
     Dart0, exploration only             -0.13339     0.02554    0.3652    0.0351
@@ -161,7 +196,9 @@ __all__ = [
     "BOARD_CENTRE_HEIGHT",
     "BOARD_DISTANCE",
     "COCKED_POSTURE",
+    "DEFAULT_ENCODINGS",
     "DEFAULT_KNOTS",
+    "ENCODINGS",
     "EXPLORATION_STD",
     "GOOD_KNOTS",
     "MISS_CAP",
@@ -171,6 +208,7 @@ __all__ = [
     "SENSOR_NOISE_STD",
     "DartEnv",
     "fit_dart_dynamics",
+    "release_features",
 ]
 
 ASSET_PATH = Path(__file__).with_name("assets") / "dart_arm.xml"
@@ -186,8 +224,11 @@ BOARD_DISTANCE = 2.37
 """Horizontal distance from the shoulder to the board's plane (m)."""
 BOARD_CENTRE_HEIGHT = 1.73
 """Height of the bull's-eye above the floor (m)."""
-MISS_CAP = 3.0
-"""Misses are capped at this distance (m); a throw that never reaches the board (or diverges) scores -MISS_CAP^2."""
+MISS_CAP = 1.0
+"""Misses are capped at this distance (m); a throw that never reaches the board (or diverges) scores -MISS_CAP^2.
+
+Below the bull's-eye's height (1.73 m), so a dart that lands on the floor just short of the board scores what one
+just above the floor at the board's plane scores: the score is continuous in the action and the release time."""
 
 DEFAULT_KNOTS = np.array([0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23])
 """The default initial policy (knots joint-major: shoulder 1..3, elbow 1..3, wrist 1..3)."""
@@ -205,9 +246,24 @@ SENSOR_NOISE_STD = 0.002
 EXPLORATION_STD = 0.01
 """Recommended per-knot exploration standard deviation (rad) for the algorithms' configs."""
 
+ENCODINGS: tuple[str, ...] = ("vpe", "release", "release+vpe")
+"""Sensor encodings (``sensor_encoding``): see the module docstring's Sensors section."""
+DEFAULT_ENCODINGS = {0: "none", 1: "vpe", 2: "release"}
+"""The default encoding of each variant (Dart0 senses nothing)."""
+
 _RELEASE_CLIP = 4.0
 _QVEL_LIMIT = 500.0  # rad/s; far beyond any throw, so only unstable physics reaches it
 _SG_WINDOW = 9
+
+
+def release_features(release_time: float, degree: int = 3) -> np.ndarray:
+    """Powers ``r, r^2, .., r^degree`` of the standardised release offset ``r = (t - 0.2 s) / RELEASE_TIME_STD``.
+
+    Independent of the action (the agent does not control the release time), and a polynomial in it captures the
+    miss's non-linear dependence on it (thesis sections 5.3.2 and 5.5).
+    """
+    r = (release_time - NOMINAL_RELEASE_TIME) / RELEASE_TIME_STD
+    return r ** np.arange(1, degree + 1, dtype=np.float64)
 
 
 class DartEnv(SegmentMujocoEnv, EzPickle):
@@ -221,6 +277,9 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
     :param actuator_noise_scale: factor on the stationary standard deviations of zeta and xi (Dart1, Dart2).
     :param width: rendered image width.
     :param height: rendered image height.
+    :param sensor_encoding: ``"vpe"``, ``"release"`` or ``"release+vpe"`` (Dart2 only for the last two); ``None``
+        picks the variant's default, ``"vpe"`` for Dart1 and ``"release"`` for Dart2.
+    :param release_degree: number of powers of the release offset in the ``"release"`` encoding.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
@@ -235,12 +294,34 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         actuator_noise_scale: float = 1.0,
         width: int = 480,
         height: int = 360,
+        sensor_encoding: str | None = None,
+        release_degree: int = 3,
     ) -> None:
-        EzPickle.__init__(self, variant, render_mode, n_rbf, dynamics, sensor_noise_std, actuator_noise_scale, width, height)
+        EzPickle.__init__(
+            self,
+            variant,
+            render_mode,
+            n_rbf,
+            dynamics,
+            sensor_noise_std,
+            actuator_noise_scale,
+            width,
+            height,
+            sensor_encoding,
+            release_degree,
+        )
         if variant not in (0, 1, 2):
             raise ValueError(f"variant must be 0, 1 or 2, got {variant!r}")
         if dynamics not in ("regression", "exact"):
             raise ValueError(f"dynamics must be 'regression' or 'exact', got {dynamics!r}")
+        if sensor_encoding is None:
+            sensor_encoding = DEFAULT_ENCODINGS[variant]
+        if sensor_encoding not in (*ENCODINGS, "none"):
+            raise ValueError(f"sensor_encoding must be one of {ENCODINGS}, got {sensor_encoding!r}")
+        if variant == 1 and "release" in sensor_encoding:
+            raise ValueError(f"only Dart2 has a noisy release time to sense, got {sensor_encoding!r} for Dart{variant}")
+        if int(release_degree) < 1:
+            raise ValueError(f"release_degree must be positive, got {release_degree!r}")
         model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
         super().__init__(model, render_mode=render_mode, width=width, height=height, camera="side")
         self.variant = int(variant)
@@ -262,12 +343,16 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         scale = float(actuator_noise_scale)
         self.multiplicative_noise = MULTIPLICATIVE_NOISE._replace(stationary_std=scale * MULTIPLICATIVE_NOISE.stationary_std)
         self.additive_noise = ADDITIVE_NOISE._replace(stationary_std=scale * ADDITIVE_NOISE.stationary_std)
+        self.sensor_encoding = sensor_encoding if self.noisy else "none"  # Dart0 senses nothing
+        self.release_degree = int(release_degree)
         self.encoder: VelocityErrorEncoder | None = None
-        if self.noisy:
+        if "vpe" in self.sensor_encoding:
             dyn: JointDynamics = fit_dart_dynamics() if dynamics == "regression" else ExactDynamics(model, JOINTS)
             rbfs = GaussianRBFs.evenly_spaced(NOMINAL_RELEASE_TIME, n_rbf)
             self.encoder = VelocityErrorEncoder(dyn, rbfs, SavitzkyGolayDifferentiator(self.dt, _SG_WINDOW))
-        self.sensor_dim = (1 if variant == 2 else 0) + (self.encoder.dim if self.encoder is not None else 0)
+        n_release = {"release": self.release_degree, "release+vpe": 1}.get(self.sensor_encoding, 0)
+        self.sensor_dim: int = n_release + (self.encoder.dim if self.encoder is not None else 0)
+        """Length of ``info["sensors"]``."""
 
         ranges = model.jnt_range[[model.joint(j).id for j in JOINTS]]
         self._knot_low = np.repeat(ranges[:, 0] - np.pi, N_KNOTS)
@@ -285,7 +370,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self._plan: dict[str, Any] | None = None
         self._rbf_basis = None if self.encoder is None else self.encoder.rbfs.basis(self.sample_times)
         # environments with equal configurations are vectorised together
-        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale)
+        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale, self.sensor_encoding, self.release_degree)
         self.last_trial: dict[str, Any] | None = None
 
     # -------------------------------------------------------------------------------------------- gym interface
@@ -386,15 +471,17 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         for b, env in enumerate(envs):
             env._plan["joint_states"] = joint_states[b]
             env._plan["diverged"] = bool(first_bad[b] < env._plan["n_steps"])
-        if env0.encoder is None:
+        if not env0.noisy:
             return
         qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
         q_sensed = qpos + np.stack([env._plan["sensor_noise"] for env in envs])
         tau_cmd = env0.pd.commanded_torque(np.stack([env._plan["q_des"] for env in envs]), qpos, qvel)
         # each encoding uses the samples up to its release, 0 .. floor(t_release / dt)
         last = np.array([min(int(np.floor(env._plan["release_time"] / env0.dt + 1e-9)), n_steps) for env in envs])
-        with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
-            features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
+        features = np.zeros((len(envs), 0))
+        if env0.encoder is not None:
+            with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
+                features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
         for b, env in enumerate(envs):
             env._plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
 
@@ -451,13 +538,16 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
             "release_velocity": velocity,
         }
         features = []
-        if self.variant == 2:
+        if self.sensor_encoding == "release":
+            features.append(release_features(release_time, self.release_degree))
+        elif self.sensor_encoding == "release+vpe":  # the v0 encoding: the offset in seconds, then the errors
             features.append(np.array([release_time - NOMINAL_RELEASE_TIME]))
-        if self.encoder is not None:
+        if self.noisy:
             encoded, info["sensed_qpos"], info["commanded_torque"] = plan["encoding"]
-            if diverged or not np.isfinite(encoded).all():
-                encoded = np.zeros(self.encoder.dim)
-            features.append(encoded)
+            if self.encoder is not None:
+                if diverged or not np.isfinite(encoded).all():
+                    encoded = np.zeros(self.encoder.dim)
+                features.append(encoded)
             if diverged:
                 info["sensed_qpos"] = np.nan_to_num(info["sensed_qpos"], posinf=0.0, neginf=0.0)
                 info["commanded_torque"] = np.nan_to_num(info["commanded_torque"], posinf=0.0, neginf=0.0)
