@@ -161,7 +161,10 @@ def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarra
         result = errors_of(env_id, batches, np.array(references), [s["std"]] * len(batches), 1)
         for label, (sq, cos) in result.items():
             merged.setdefault(label, []).append((sq, cos))
-    return {label: (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])) for label, parts in merged.items()}
+    return {
+        label: (np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
+        for label, parts in merged.items()
+    }
 
 
 def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: int) -> None:

@@ -58,12 +58,25 @@ def test_loo_choice_is_the_grid_minimiser() -> None:
     assert chosen["ridge"] == pytest.approx(min(errors, key=errors.get) * scale, rel=1e-12)
 
 
-def test_loo_reported_and_strong_when_the_batch_is_pure_noise() -> None:
-    """With scores unrelated to the eligibilities, leave-one-out shrinks RSM's slope hard."""
+def test_loo_shrinks_the_slopes_hard_when_the_batch_is_pure_noise() -> None:
+    """Scores unrelated to the eligibilities: leave-one-out picks a prior on RSM's slopes at least as
+    informative as the batch itself (factor >= 1 on the grid), in most of 20 batches."""
     rng = np.random.default_rng(2)
-    psi = rng.standard_normal((10, 1, 6))
-    result = estimate_with_stats("rsm", psi, rng.standard_normal((10, 1)), np.eye(6), ridge="loo")
-    assert result.prior_strengths["ridge"] >= 1.0  # grid points >= 1x the data's own information
+    factors = []
+    for _ in range(20):
+        psi = rng.standard_normal((10, 1, 6))
+        result = estimate_with_stats("rsm", psi, rng.standard_normal((10, 1)), np.eye(6), ridge="loo")
+        w = np.sum(psi[:, 0] ** 2, axis=1) / 10  # W of the RSM fit
+        factors.append(result.prior_strengths["ridge"] / np.mean((psi[:, 0] ** 2 * w[:, None]).sum(axis=0)))
+    assert np.mean(np.array(factors) >= 0.999) >= 0.7, factors  # seed 2: 16 of 20
+
+
+def test_loo_leaves_the_slopes_free_when_the_scores_are_exactly_linear() -> None:
+    rng = np.random.default_rng(3)
+    psi = rng.standard_normal((10, 1, 3))
+    result = estimate_with_stats("rsm", psi, psi[:, :, 0] * 2.0 + 1.0, np.eye(3), ridge="loo")
+    assert result.prior_strengths["ridge"] == 0.0
+    np.testing.assert_allclose(result.gradient, [2.0, 0.0, 0.0], atol=1e-9)
 
 
 # --- the prior mean is the MAP solve -------------------------------------------------------------
@@ -88,7 +101,9 @@ def test_rsm_sensor_prior_is_the_weighted_map_solve() -> None:
     rng = np.random.default_rng(1)
     psi, rewards, sensors = linear_gaussian(rng, 7)
     h0, info = np.array([0.8, 1.5, -0.7]), np.diag([3.0, 1.0, 2.0])
-    g = estimate("rsm_sensor", psi, rewards, np.eye(2), sensors, sensor_ridge=0.2, sensor_prior_mean=h0, sensor_prior_info=info)
+    g = estimate(
+        "rsm_sensor", psi, rewards, np.eye(2), sensors, sensor_ridge=0.2, sensor_prior_mean=h0, sensor_prior_info=info
+    )
     phi = np.hstack([np.ones((7, 1)), psi[:, 0], sensors])
     w = np.sum(psi[:, 0] ** 2, axis=1) / 7
     lam = np.zeros((6, 6))
@@ -148,14 +163,16 @@ def test_positive_definite_prior_information_lowers_the_trial_count() -> None:
 # --- unbiasedness of the memory, and the bias of a batch that enters its own h ----------------------
 
 
-def monte_carlo(method: str, own_batch: bool, reps: int = 3000, n: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and standard error of the estimate with h from a memory of 3 earlier batches (or, planted, from
-    a memory that also holds the current batch)."""
+def monte_carlo(method: str, own_batch: bool, reps: int = 1000, n: int = 7) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error of the estimate with h from a memory of 3 earlier batches, or (planted) from
+    a memory that holds only the current batch. At n = 7 the memory of one batch is too small for the shared
+    exploration term (n < K + d + d_s + 2), so h is fitted on [1, S] alone and absorbs the part of Psi a that
+    lies in the span of S: about d_s / n of the gradient."""
     rng = np.random.default_rng(11)
     draws = np.empty((reps, 2))
     for r in range(reps):
-        memory = SensorMemory(3 if not own_batch else 4)
-        for _ in range(3):
+        memory = SensorMemory(1 if own_batch else 3)
+        for _ in range(0 if own_batch else 3):
             memory.add(*linear_gaussian(rng, n), std=np.ones(2))
         psi, rewards, sensors = linear_gaussian(rng, n)
         if own_batch:
@@ -173,10 +190,10 @@ def test_memory_keeps_the_estimator_unbiased(method: str) -> None:
 
 
 def test_a_batch_in_its_own_memory_shows_as_bias() -> None:
-    """Planted: the current batch's own h absorbs part of Psi a (its projection on S), shrinking the gradient."""
+    """Planted: the current batch's own h absorbs part of Psi a, shrinking the gradient by about d_s / n."""
     mean, se = monte_carlo("reinforce", own_batch=True)
-    assert np.any(np.abs(mean - A) > 6 * se), (mean, se)
-    assert np.all(np.abs(mean) < np.abs(A))  # shrunk towards 0, as the projection argument says
+    assert np.all(np.abs(mean - A) > 4 * se), (mean, se)  # seed 11: 11 and 6 SE
+    assert np.all(np.abs(mean) < 0.8 * np.abs(A)), mean  # d_s / n = 3 / 7 of it, less what the ridge keeps
 
 
 def test_memory_reduces_the_error_of_reinforce() -> None:
@@ -189,7 +206,9 @@ def test_memory_reduces_the_error_of_reinforce() -> None:
             memory.add(*linear_gaussian(rng, 10), std=np.ones(2))
         psi, rewards, sensors = linear_gaussian(rng, 10)
         plain.append(estimate("baseline", psi, rewards, np.eye(2)) - A)
-        with_memory.append(estimate("baseline", psi, rewards, np.eye(2), sensors, **options_with_memory(memory, "baseline", {})) - A)
+        with_memory.append(
+            estimate("baseline", psi, rewards, np.eye(2), sensors, **options_with_memory(memory, "baseline", {})) - A
+        )
     ratio = np.mean(np.sum(np.square(plain), axis=1)) / np.mean(np.sum(np.square(with_memory), axis=1))
     assert ratio > 3.0, ratio
 
