@@ -309,7 +309,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         psi, rewards, sensors = self.trial_buffer.arrays()
         std = self.policy.exploration_std
         options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
-        uses_sensors = self.estimator in SENSOR_METHODS or options["sensor_prior_mean"] is not None
+        uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
         stats = estimate_with_stats(
             self.estimator, psi, rewards, self.trial_buffer.psi_cov, sensors if uses_sensors else None, **options
         )
