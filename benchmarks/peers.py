@@ -399,8 +399,12 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
         specs: list[tuple[str, dict]] = []
         if "rsm" in methods:
             specs += [(f"rsm:{a}", {}) for a in RSM_ALGOS]
-        if "fast" in methods:  # (an entry the fast profile left as the thesis's would only repeat its row)
-            specs += [(f"fast:{a}", {}) for a in RSM_ALGOS if zoo_config(a, task, "fast") != zoo_config(a, task)]
+        if "fast" in methods:  # (with rsm, an entry the fast profile left as the thesis's would only repeat its row)
+            specs += [
+                (f"fast:{a}", {})
+                for a in RSM_ALGOS
+                if "rsm" not in methods or zoo_config(a, task, "fast") != zoo_config(a, task)
+            ]
         if "ars" in methods:
             specs += [("ars", c) for c in cut(SWIMMER_ARS_GRID if swimmer else ARS_GRID)]
         if "cma" in methods:
@@ -525,12 +529,23 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
 SUMMARY_COLUMNS = (("fast", "sb3-rsm fast"), ("rsm", "sb3-rsm thesis"), ("ars", "ARS"), ("cma", "CMA-ES"), ("ppo", "PPO"))
 
 
-def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
+def methods_of(groups: dict[str, dict[str, dict]]) -> list[str]:
+    """The ``--methods`` a raw file was run with, as far as its labels tell (``fast`` only if some task has a
+    ``fast:`` row: a task whose fast entries all equal the thesis's has none)."""
+    labels = [g["method"] for task in groups.values() for g in task.values()]
+    return [m for m, _ in SUMMARY_COLUMNS if any(lab == m or lab.startswith(f"{m}:") for lab in labels)]
+
+
+def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]], methods: list[str] | None = None) -> str:
     """One row per task: each column's best configuration by mean final score, as ``final ± CI [trials to target]``.
 
     The target is the task's start plus 90 % of the best final mean's gain (the same as in the task tables); a
     column's trials are the median over its seeds that reached the target (``-`` when fewer than half did).
+
+    :param methods: the ``--methods`` run (default: :func:`methods_of` the groups); the fast column takes the
+        thesis rows the fast profile left unchanged only when ``fast`` is among them. A column not run is ``n/a``.
     """
+    methods = methods_of(groups) if methods is None else methods
     lines = [
         "| task | " + " | ".join(name for _, name in SUMMARY_COLUMNS) + " | best |",
         "|---|" + "---|" * (len(SUMMARY_COLUMNS) + 1),
@@ -541,7 +556,8 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
         for label, g in task_groups.items():
             column = label.split(":", 1)[0] if ":" in label else g["method"]
             # the fast profile keeps the thesis entry of an algorithm it has no row for
-            columns = [column, "fast"] if column == "rsm" and f"fast:{label[4:]}" not in task_groups else [column]
+            unchanged = column == "rsm" and "fast" in methods and f"fast:{label[4:]}" not in task_groups
+            columns = [column, "fast"] if unchanged else [column]
             for column in columns:
                 if column not in best or final_mean(g) > best[column][0]:
                     best[column] = (final_mean(g), label)
@@ -555,7 +571,7 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
             if column not in best:
                 cells.append("n/a")
                 continue
-            if column == "fast" and best["fast"][1] == best["rsm"][1]:
+            if column == "fast" and "rsm" in best and best["fast"][1] == best["rsm"][1]:
                 cells.append("= thesis")
                 continue
             g = task_groups[best[column][1]]
@@ -637,9 +653,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--methods",
         nargs="+",
-        default=["fast", "rsm", "ars", "cma", "ppo"],
+        default=None,
         choices=["fast", "rsm", "ars", "cma", "ppo"],
-        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/",
+        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/ (default: all; with "
+        "--report-only: those the raw file's labels show)",
     )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
@@ -663,6 +680,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         tasks = args.tasks or list(QUICK_TASKS if args.quick else THESIS_TASKS)
         seeds = args.seeds or (3 if args.quick else 5)
+        args.methods = args.methods or [m for m, _ in SUMMARY_COLUMNS]
         jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
         print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
         start = time.perf_counter()
@@ -672,7 +690,7 @@ def main(argv: list[str] | None = None) -> None:
         header = f" ({seeds} seeds; wall time {wall / 60:.1f} min on {args.workers} workers)\n"
     groups = group_runs(results)
     sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip() + header]
-    sections.append(summary_table(tasks, groups))
+    sections.append(summary_table(tasks, groups, args.methods))
     for task in tasks:
         if task in groups:
             sections.append(task_table(task, groups[task]))

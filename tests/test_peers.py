@@ -1,11 +1,14 @@
 """Smoke test of benchmarks/peers.py: one tiny-budget run per method, then the table and the plot."""
 
 import importlib.util
+import itertools
+import json
 import math
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 _PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "peers.py"
 _spec = importlib.util.spec_from_file_location("peers", _PATH)
@@ -66,3 +69,55 @@ def test_summary_ranks_failed_runs_last_and_fast_keeps_thesis_entries():
     groups["T"]["fast:reinforce"]["curves"][:, -1] = 6.0
     line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
     assert line.split("|")[2].strip().startswith("**6")
+
+
+def _synthetic_raw(tasks: list[str], methods: list[str], seeds: int = 2) -> list[dict]:
+    """Raw results of the runs ``plan_jobs`` plans, with made-up rising curves (no run)."""
+    rng = np.random.default_rng(0)
+    out = []
+    for job in peers.plan_jobs(tasks, seeds, methods):
+        score = np.sort(rng.normal(-10.0, 3.0, 5)).tolist()
+        thesis = (np.array(score) - 1.0).tolist()
+        run = dict(task=job.task, method=job.method, label=job.label, config=job.config, seed=job.seed, error=None)
+        out.append(dict(run, trials=[0, 5, 10, 15, 20], score=score, score_thesis=thesis, trials_used=20, seconds=0.01))
+    return out
+
+
+SUBSETS = [list(c) for k in range(1, 6) for c in itertools.combinations(("fast", "rsm", "ars", "cma", "ppo"), k)]
+
+
+@pytest.mark.parametrize("methods", SUBSETS, ids="-".join)
+def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods):
+    """Issue #17: the report (summary, task tables, plots) works for every non-empty ``--methods``; a column not run
+    is ``n/a`` and every other column has a score. Cannon1's fast entries all equal the thesis's (no ``fast:`` rows).
+    The plots are drawn for the single methods and all five (drawing is most of the time), else only touched."""
+    tasks = ["Cannon0-v0", "Cannon1-v0"]
+    if 1 < len(methods) < 5:
+        monkeypatch.setattr(peers, "plot_task", lambda task, groups, path: path.write_bytes(b"-"))
+    (tmp_path / "peers_raw.json").write_text(json.dumps(_synthetic_raw(tasks, methods)))
+    peers.main(["--report-only", "--out", str(tmp_path)])
+    text = (tmp_path / "peers.md").read_text()
+    for task in tasks:
+        assert f"### {task} (budget 20 trials" in text
+        assert (tmp_path / f"peers_{task}.png").stat().st_size > 0
+        row = next(x for x in text.splitlines() if x.startswith(f"| {task} |"))
+        cells = dict(zip([m for m, _ in peers.SUMMARY_COLUMNS], [c.strip() for c in row.split("|")[2:-2]], strict=True))
+        for method, cell in cells.items():
+            if method not in methods:
+                assert cell == "n/a", (method, row)
+            elif method == "fast" and "rsm" in methods and task == "Cannon1-v0":
+                assert cell == "= thesis", row
+            else:
+                assert cell.lstrip("*")[0] in "-0123456789", (method, row)
+        assert row.count("**") == 2  # one winner
+
+
+def test_fast_alone_plans_the_entries_it_shares_with_the_thesis():
+    """Without ``rsm``, ``fast`` runs all three algorithms (on Cannon1 its entries all equal the thesis's)."""
+    assert [j.label for j in peers.plan_jobs(["Cannon1-v0"], 1, ["fast"])] == [f"fast:{a}" for a in peers.RSM_ALGOS]
+    assert [j.label for j in peers.plan_jobs(["Cannon1-v0"], 1, ["fast", "rsm"])] == [f"rsm:{a}" for a in peers.RSM_ALGOS]
+    groups = peers.group_runs(_synthetic_raw(["Cannon1-v0"], ["rsm"]))
+    row = peers.summary_table(["Cannon1-v0"], groups, ["rsm"]).splitlines()[2]
+    assert row.split("|")[2].strip() == "n/a"  # rsm alone: no fast column, though its entries are the same
+    row = peers.summary_table(["Cannon1-v0"], groups, ["fast", "rsm"]).splitlines()[2]
+    assert row.split("|")[2].strip() == "= thesis"
