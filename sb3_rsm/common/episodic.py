@@ -255,6 +255,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             self.num_timesteps += env.num_envs
             callback.update_locals(locals())
             if not callback.on_step():
+                self._trial_in_progress = True  # the trials under way are dropped: the next rollout resets the envs
                 return False
             self._update_info_buffer(infos, dones)
             for j in range(env.num_envs):
@@ -358,11 +359,17 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         step = self.std_learning_rate * (advantage[:, None] * log_std_eligibility).mean(axis=0)
         self.policy.set_exploration_std(std * np.exp(np.clip(step, -0.5, 0.5)))
 
+    def dump_logs(self, iteration: int = 0) -> None:
+        """Write the log, with the scores of the trials just collected (SB3 records rollout statistics here, before
+        ``train()``; the ``train/`` and ``policy/`` values of an update are written with the next rollout's, as in SB3)."""
+        if self.trial_buffer.size:
+            scores = self.trial_buffer.scores
+            self.logger.record("rollout/score_mean", float(scores.mean()))
+            self.logger.record("rollout/score_std", float(scores.std()))
+            self.logger.record("rollout/trials", self._n_trials_total + self.trial_buffer.size)
+        super().dump_logs(iteration)
+
     def _log_update(self, stats: Any, direction: np.ndarray, step: np.ndarray, std: np.ndarray) -> None:
-        scores = self.trial_buffer.scores
-        self.logger.record("rollout/score_mean", float(scores.mean()))
-        self.logger.record("rollout/score_std", float(scores.std()))
-        self.logger.record("rollout/trials", self._n_trials_total)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/learning_rate", self.lr_schedule(self._current_progress_remaining))
         self.logger.record("train/grad_norm", float(np.linalg.norm(stats.gradient)))

@@ -1,0 +1,189 @@
+"""The SB3 contract of every algorithm class in :data:`sb3_rsm.ALGOS`, tested the way SB3 tests its own algorithms:
+cross-cutting tests parametrised over the classes and over a few set-ups (Cannon0; Cannon1; ``resample="step"`` on
+a three-decision toy; a sensor estimator on Cannon1). Cannon trials take microseconds, so the whole file is quick.
+
+The toy :class:`TargetChainEnv` is noise-free with a known reward, so the reward of every stored trial can be
+recomputed from its eligibilities: psi_t = Sigma_e^-1 (a_t - theta) gives a_t, which gives r_t. That checks at
+once that a trial is whole (all its decisions, from its first step), on-policy (theta is the current mean) and
+that psi is the eligibility of the executed action.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import envs  # noqa: F401  (registers the tasks)
+from sb3_rsm import ALGOS, REINFORCE
+from sb3_rsm.estimators import SENSOR_METHODS, estimate_with_stats
+from tests.toy_envs import TargetChainEnv
+
+CLASSES = list(ALGOS.values())
+CANNON = dict(exploration_std=[1.0, 2.0], policy_kwargs=dict(initial_mean=[35.0, 90.0]))
+CHAIN = dict(exploration_std=[0.3, 0.6], policy_kwargs=dict(initial_mean=[0.5, 1.0]))
+SENSOR_ESTIMATOR = {cls: next((e for e in cls.estimators if e in SENSOR_METHODS), None) for cls in CLASSES}
+SETUPS = ("Cannon0", "Cannon1", "step", "sensor")
+N_TRIALS = 5  # natural_sensor on Cannon1 needs d + 1 + d_s = 5
+
+
+def make(setup: str, cls: type, seed: int = 0, **kwargs: Any) -> Any:
+    """A model of ``cls`` for one of the :data:`SETUPS` (its own fresh environment)."""
+    if setup == "sensor" and SENSOR_ESTIMATOR[cls] is None:
+        pytest.skip(f"{cls.__name__} has no sensor estimator")
+    env, options = _env(setup), dict(CHAIN if setup == "step" else CANNON)
+    if setup == "step":
+        options["resample"] = "step"
+    if setup == "sensor":
+        options["estimator"] = SENSOR_ESTIMATOR[cls]
+    return cls("ConstantPolicy", env, n_trials=N_TRIALS, seed=seed, **{**options, **kwargs})
+
+
+def _env(setup: str) -> Any:
+    if setup == "step":
+        return DummyVecEnv([lambda: TargetChainEnv(n_decisions=3)])
+    return DummyVecEnv([lambda: gym.make("Cannon0-v0" if setup == "Cannon0" else "Cannon1-v0")])
+
+
+def steps_per_update(setup: str) -> int:
+    return N_TRIALS * (3 if setup == "step" else 1)
+
+
+def chain_rewards(actions: np.ndarray, first: int = 0) -> np.ndarray:
+    """TargetChainEnv's reward of each decision: actions (k, 2) taken at decisions first, ..., first + k - 1."""
+    targets = TargetChainEnv().targets * (1 + first + np.arange(len(actions)))[:, None]
+    return -np.sum((np.clip(actions, -10, 10) - targets) ** 2, axis=1)
+
+
+def assert_whole_and_on_policy(model: Any, lengths: tuple[int, ...] = (3,)) -> None:
+    """Every trial in the buffer of a TargetChainEnv model has the rewards its eligibilities imply, from the first
+    decision on, at the current mean (``lengths``: the sub-environments' trial lengths)."""
+    theta, var = model.policy.mean, model.policy.exploration_std**2
+    for psi, rewards in zip(model.trial_buffer._psi, model.trial_buffer._rewards, strict=True):
+        actions = theta + psi * var
+        if model.resample == "step":
+            expected = chain_rewards(actions)
+        else:  # one draw held for the whole trial: its length is one of the environments'
+            expected = min((chain_rewards(np.repeat(actions, k, axis=0)).sum(keepdims=True) for k in lengths),
+                           key=lambda r: abs(r[0] - rewards[0]))  # fmt: skip
+        assert len(rewards) in (1, *lengths)
+        np.testing.assert_allclose(rewards, expected, rtol=1e-6, atol=1e-9)
+
+
+class _Check(BaseCallback):
+    """Calls ``check(model)`` at the end of every rollout (before the update) and counts the calls."""
+
+    def __init__(self, check: Any):
+        super().__init__()
+        self.check, self.calls = check, 0
+
+    def _on_rollout_end(self) -> None:
+        self.check(self.model)
+        self.calls += 1
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class _StopAt(BaseCallback):
+    def __init__(self, timesteps: int):
+        super().__init__()
+        self.timesteps = timesteps
+
+    def _on_step(self) -> bool:
+        return self.num_timesteps < self.timesteps
+
+
+# --- trials are whole and on-policy ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("resample", ["trial", "step"])
+@pytest.mark.parametrize("cls", CLASSES)
+def test_trials_stay_whole_after_a_callback_stops_learn_mid_trial(cls, resample):
+    """Issue #16: ``on_step()`` returning False one step into a three-step trial; the next
+    ``learn(reset_num_timesteps=False)`` used to store the rest of it as a whole trial. Fails on 7e3bb6f."""
+    model = cls("ConstantPolicy", TargetChainEnv(3), n_trials=N_TRIALS, resample=resample, seed=0, **CHAIN)
+    model.learn(2 * 3 * N_TRIALS)
+    model.learn(100, callback=_StopAt(model.num_timesteps + 3 * 2 + 1), reset_num_timesteps=False)
+    assert model.num_timesteps == 2 * 3 * N_TRIALS + 7
+    check = _Check(assert_whole_and_on_policy)
+    model.learn(2 * 3 * N_TRIALS, callback=check, reset_num_timesteps=False)
+    assert check.calls == 2
+
+
+@pytest.mark.parametrize("resample", ["trial", "step"])
+def test_trials_cut_off_by_an_update_are_reset(resample):
+    """Two sub-environments with trials of 3 and 2 steps and n_trials=3: every rollout ends at step 4, one step into
+    the 3-step env's second trial. The next rollout must restart it (a continued trial starts at decision 2)."""
+    env = DummyVecEnv([lambda: TargetChainEnv(3), lambda: TargetChainEnv(2)])
+    model = REINFORCE("ConstantPolicy", env, estimator="gpomdp", n_trials=3, resample=resample, seed=0, **CHAIN)
+    cut = []
+    check = _Check(lambda m: (assert_whole_and_on_policy(m, lengths=(3, 2)), cut.append(m._trial_in_progress)))
+    model.learn(80, callback=check)
+    assert check.calls == 10 and all(cut)
+
+
+@pytest.mark.parametrize("setup", ["Cannon0", "step"])
+def test_eligibilities_are_those_of_the_executed_actions(setup):
+    """psi_t = Sigma_e^-1 (a_t - theta) for the action a_t the environment received, and psi_cov = Sigma_e^-1
+    (a non-isotropic Sigma_e, so Sigma_e^-1/2 would differ)."""
+    executed: list[np.ndarray] = []
+
+    class Record(gym.Wrapper):
+        def step(self, action):
+            executed.append(np.array(action, dtype=np.float64))
+            return self.env.step(action)
+
+    base = TargetChainEnv(3) if setup == "step" else gym.make("Cannon0-v0")
+    options = dict(CHAIN, resample="step") if setup == "step" else CANNON
+    model = REINFORCE("ConstantPolicy", DummyVecEnv([lambda: Record(base)]), n_trials=N_TRIALS, seed=0, **options)
+    theta, std = model.policy.mean, model.policy.exploration_std
+
+    def check(m: Any) -> None:
+        psi, _, _ = m.trial_buffer.arrays()
+        np.testing.assert_allclose(psi.reshape(-1, 2), (np.array(executed) - theta) / std**2, rtol=1e-6)
+        np.testing.assert_array_equal(m.trial_buffer.psi_cov, np.diag(std**-2.0))
+
+    callback = _Check(check)
+    model.learn(steps_per_update(setup), callback=callback)
+    assert callback.calls == 1 and len(executed) == steps_per_update(setup)
+
+
+# --- logger ----------------------------------------------------------------------------------------------------
+
+
+def _read_csv(folder: Path) -> list[dict[str, str]]:
+    with open(folder / "progress.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("cls", CLASSES)
+def test_logged_scores_are_each_updates_own(tmp_path, cls, setup):
+    """Issue #16: rollout/score_mean of update k is the mean score of update k's trials, written with update k;
+    N updates give N rows (it used to be written one update late, and the last update never). Fails on 7e3bb6f.
+    The train/ values of update k come with the next row, as in SB3 (``train()`` runs after ``dump_logs``)."""
+    model = make(setup, cls)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    batches: list[tuple[np.ndarray, ...]] = []
+    check = _Check(lambda m: batches.append((*m.trial_buffer.arrays(), m.trial_buffer.psi_cov, m.trial_buffer.scores)))
+    updates = 4
+    model.learn(updates * steps_per_update(setup), callback=check)
+    rows = _read_csv(tmp_path)
+    assert len(rows) == len(batches) == updates
+    for k, (row, (psi, rewards, sensors, psi_cov, scores)) in enumerate(zip(rows, batches, strict=True)):
+        assert float(row["rollout/score_mean"]) == pytest.approx(scores.mean(), rel=1e-12)
+        assert float(row["rollout/score_std"]) == pytest.approx(scores.std(), rel=1e-12)
+        assert int(row["rollout/trials"]) == (k + 1) * N_TRIALS
+        if k + 1 < updates:  # the update's own train/ diagnostics, one row later
+            stats = estimate_with_stats(model.estimator, psi, rewards, psi_cov, sensors if setup == "sensor" else None)
+            later = rows[k + 1]
+            assert float(later["train/grad_norm"]) == pytest.approx(np.linalg.norm(stats.gradient), rel=1e-9)
+            assert float(later["train/grad_std"]) == pytest.approx(np.sqrt(np.trace(stats.covariance)), rel=1e-9)
