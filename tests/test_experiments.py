@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
+import warnings
 from pathlib import Path
 
 import pytest
@@ -190,3 +192,44 @@ def test_a_bad_learning_rate_is_a_config_error_of_its_cell(tmp_path):
     plan = plan_sweep(experiments_for(["4.3"]), TINY, gradient=False, unavailable={}, config_dir=tmp_path)
     assert plan.config_errors and all("learning_rate" in why for why in plan.config_errors.values())
     assert plan.not_run == plan.config_errors
+
+
+def test_skipped_updates_are_counted_and_the_warning_filters_restored():
+    """Issue #16: a run whose steps are all non-finite (sgd with learning_rate 1e308 on the cannon's gradients of
+    about 1e4) records every update as skipped; the process's warning filters are left as they were."""
+    from sb3_rsm.experiments.runner import HillClimbingJob, run_hill_climbing
+
+    kwargs = dict(learning_rate=1e308, step_rule="sgd", exploration_std=[1.0, 2.0], policy_kwargs=dict(initial_mean=[35, 90]))
+    job = HillClimbingJob("c", "Cannon0-v0", "{}", "reinforce", "reinforce", json.dumps(kwargs), 3, 4, "trial", 0, 0)
+    filters = list(warnings.filters)
+    result = run_hill_climbing(job)
+    assert warnings.filters == filters
+    assert result["skipped_updates"] == 4 and result["thetas"][-1] == [35, 90]
+    fine = run_hill_climbing(dataclasses.replace(job, kwargs=json.dumps({**kwargs, "learning_rate": 1e-5})))
+    assert fine["skipped_updates"] == 0 and fine["thetas"][-1] != [35, 90]
+
+
+def test_report_shows_skipped_updates_and_nonfinite_estimates(tmp_path):
+    """The per-cell count of skipped updates reaches the curve table of ``--report-only``; the gradient study records
+    its non-finite estimates per method (none on the cannon) and leaves the warning filters alone."""
+    from sb3_rsm.experiments.gradient_quality import run_gradient_quality
+    from sb3_rsm.experiments.report import _nonfinite_line
+
+    plan = plan_sweep(experiments_for(["4.3"]), TINY, gradient=True, unavailable={})
+    store = ResultStore(tmp_path)
+    jobs = plan.run_jobs()
+    run_jobs(jobs, store, workers=1, progress=False)
+    data = read_json(store.path(jobs[0]))
+    assert data["skipped_updates"] == 0
+    store.save(jobs[0], {**data, "skipped_updates": 2})
+    main(["--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path), "--report-only", "--no-progress"])
+    report = (tmp_path / "report.md").read_text()
+    assert "updates skipped (non-finite step) |" in report
+    assert report.count("| 2 (in 1 runs) |") == 1 and report.count(" | 0 |") >= 3
+    gradient_job = next(j for j in plan.all_jobs() if j.key.startswith("gradient/"))
+    filters = list(warnings.filters)
+    gradient = run_gradient_quality(gradient_job)
+    assert warnings.filters == filters
+    assert gradient["nonfinite"] == dict.fromkeys(json.loads(gradient_job.estimators), 0)
+    assert _nonfinite_line([gradient]) == "Non-finite estimates: none."
+    assert _nonfinite_line([{**gradient, "nonfinite": {"rsm": 3}}]).endswith(f"rsm: 3 of {gradient['n_batches']}.")

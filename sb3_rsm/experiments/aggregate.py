@@ -60,7 +60,7 @@ class RunningCurve:
 class RunTable:
     """Per-run scalars in compact arrays (8 bytes per value), so pairing runs costs almost nothing."""
 
-    COLUMNS = ("auc", "final", "initial", "final_score", "seconds")
+    COLUMNS = ("auc", "final", "initial", "final_score", "seconds", "skipped_updates")
 
     def __init__(self) -> None:
         self.runs = array("q")
@@ -93,7 +93,8 @@ class CellStats:
     :param scores: mean trial score per hill-climbing step
     :param values: exact V(theta) before every step and after the last (cannon only)
     :param table: per run, the verdict curve's mean (``auc``), last (``final``) and first (``initial``) point,
-        the last step's mean trial score (``final_score``) and the wall time (``seconds``)
+        the last step's mean trial score (``final_score``), the wall time (``seconds``) and the number of updates
+        skipped for a non-finite step (``skipped_updates``; NaN for a run file that does not say)
     """
 
     plan: CellPlan
@@ -118,6 +119,13 @@ class CellStats:
         """The measured run times (a run file without ``seconds`` is stored as NaN)."""
         seconds = self.seconds
         return seconds[np.isfinite(seconds)]
+
+    @property
+    def skipped_updates(self) -> tuple[int, int, int]:
+        """Updates skipped for a non-finite step in all runs, the runs with any, and the runs that say."""
+        skipped = self.table.values("skipped_updates")
+        known = skipped[np.isfinite(skipped)]
+        return int(known.sum()), int(np.count_nonzero(known)), int(known.size)
 
     @property
     def verdict_curve(self) -> RunningCurve:
@@ -159,5 +167,6 @@ def cell_stats(plan: CellPlan, runs: int, store: ResultStore, seed: int = 0) -> 
             initial=float(curve[0]),
             final_score=float(scores[-1]),
             seconds=float(data.get("seconds", math.nan)),
+            skipped_updates=float(data.get("skipped_updates", math.nan)),
         )
     return result

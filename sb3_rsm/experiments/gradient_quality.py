@@ -130,8 +130,9 @@ def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
     from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate
 
     start = time.perf_counter()
-    warnings.filterwarnings("ignore")
-    psi, rewards, sensors, env = _simulate(job)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # gymnasium's chatter; a non-finite estimate is counted below instead
+        psi, rewards, sensors, env = _simulate(job)
     std = np.asarray(job.exploration_std)
     n, B, T = job.n_trials, job.n_batches, psi.shape[1]
     psi_cov = np.diag(std**-2)
@@ -152,11 +153,13 @@ def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
 
     squared_errors: dict[str, np.ndarray] = {}
     cosines: dict[str, float] = {}
+    nonfinite: dict[str, int] = {}
     for method, opts in options.items():
         errors, cosine = np.empty(B), np.empty(B)
         for b, rows in enumerate(batches):
             batch_sensors = sensors[rows] if method in SENSOR_METHODS else None
             g = estimate(method, psi[rows], rewards[rows], psi_cov, batch_sensors, **opts)
+            nonfinite[method] = nonfinite.get(method, 0) + int(not np.all(np.isfinite(g)))
             if method in NATURAL_METHODS:
                 g = fisher_scale * g
             z, z_ref = std * g, std * references[b]
@@ -180,6 +183,7 @@ def run_gradient_quality(job: GradientJob) -> dict[str, Any]:
         "mse": mse,
         "ratio": ratios,
         "cosine": cosines,
+        "nonfinite": nonfinite,
         "seconds": time.perf_counter() - start,
     }
 

@@ -93,7 +93,7 @@ def _curve_rows(experiment: Experiment, inputs: ReportInputs) -> list[list[str]]
             cell = panel.cell(estimator)
             s = inputs.stats.get(cell)
             if s is None or s.n_runs == 0:
-                rows.append([panel.task.label, estimator, "0", "", "", "", "", ""])
+                rows.append([panel.task.label, estimator, "0", "", "", "", "", "", ""])
                 continue
             target = inputs.targets.get(cell)
             trials = s.trials_to(target) if target is not None else None
@@ -108,9 +108,19 @@ def _curve_rows(experiment: Experiment, inputs: ReportInputs) -> list[list[str]]
                     _ci(s, "auc"),
                     "never" if trials is None and target is not None else str(trials),
                     f"{100 * reach:.0f} %" if math.isfinite(reach) else "n/a",
+                    _skipped_text(s),
                 ]
             )
     return rows
+
+
+def _skipped_text(stats: CellStats) -> str:
+    """``0``, ``3 (in 2 runs)``, or ``n/a`` when no run file records it (results from before the count)."""
+    total, runs, known = stats.skipped_updates
+    if known == 0:
+        return "n/a"
+    text = f"{total} (in {runs} runs)" if total else "0"
+    return text + (f", {known} of {stats.n_runs} runs say" if known < stats.n_runs else "")
 
 
 def _config_rows(plan: SweepPlan) -> list[list[str]]:
@@ -185,7 +195,23 @@ def _gradient_lines(gradient: list[dict[str, Any]]) -> list[str]:
             ["task", "policy", *present],
             ([g["label"], g["policy"], *(_fmt(g["cosine"].get(e, math.nan), 3) for e in present)] for g in gradient),
         ),
+        "",
+        _nonfinite_line(gradient),
     ]
+
+
+def _nonfinite_line(gradient: list[dict[str, Any]]) -> str:
+    """The batches whose estimate was not finite (their errors are NaN, so the row's MSE is n/a)."""
+    counts = [
+        f"{g['label']} ({g['policy']}) {method}: {count} of {g['n_batches']}"
+        for g in gradient
+        for method, count in g.get("nonfinite", {}).items()
+        if count
+    ]
+    if not counts:
+        known = all("nonfinite" in g for g in gradient)
+        return "Non-finite estimates: none." if known else "Non-finite estimates: not recorded by some results."
+    return "Non-finite estimates (batches): " + "; ".join(counts) + "."
 
 
 def write_report(inputs: ReportInputs, path: Path) -> Path:
@@ -234,6 +260,7 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
                 "AUC (verdict curve)",
                 "trials to target",
                 "runs at target at the end",
+                "updates skipped (non-finite step)",
             ],
             _curve_rows(experiment, inputs),
         )

@@ -119,8 +119,21 @@ class _Recorder:
         return Recorder()
 
 
+SKIPPED_UPDATE = r"update \d+: non-finite step skipped"  # the warning of EpisodicPolicyGradient.train
+
+
 def run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
-    """Execute one run; returns ``scores`` (n_updates), ``thetas`` (n_updates + 1, d), ``values`` on the cannon."""
+    """Execute one run; returns ``scores`` (n_updates), ``thetas`` (n_updates + 1, d), ``values`` on the cannon and
+    ``skipped_updates``, the number of updates skipped for a non-finite step (the policy unchanged)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("ignore")  # gymnasium/SB3 chatter would flood the progress bar
+        warnings.filterwarnings("always", message=SKIPPED_UPDATE)  # ... but these are results: counted
+        result = _run_hill_climbing(job)
+    result["skipped_updates"] = sum(1 for w in caught if re.match(SKIPPED_UPDATE, str(w.message)))
+    return result
+
+
+def _run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
     import torch as th
 
     from sb3_rsm import ALGOS
@@ -128,7 +141,6 @@ def run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
 
     start = time.perf_counter()
     th.set_num_threads(1)  # the controllers are tiny; parallelism is across runs
-    warnings.filterwarnings("ignore")  # gymnasium/SB3 chatter would flood the progress bar
     env = make_env(job.env_id, json.loads(job.env_kwargs))
     kwargs = json.loads(job.kwargs)
     kwargs["learning_rate"] = learning_rate_from_config(kwargs["learning_rate"])
