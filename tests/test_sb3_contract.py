@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -187,3 +188,112 @@ def test_logged_scores_are_each_updates_own(tmp_path, cls, setup):
             later = rows[k + 1]
             assert float(later["train/grad_norm"]) == pytest.approx(np.linalg.norm(stats.gradient), rel=1e-9)
             assert float(later["train/grad_std"]) == pytest.approx(np.sqrt(np.trace(stats.covariance)), rel=1e-9)
+
+
+# --- run, determinism -------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("cls", CLASSES)
+def test_learn_moves_the_mean_and_counts_timesteps(cls, setup):
+    model = make(setup, cls)
+    start = model.policy.mean
+    model.learn(3 * steps_per_update(setup))
+    assert model.num_timesteps == 3 * steps_per_update(setup) and model._n_updates == 3
+    assert np.all(np.isfinite(model.policy.mean)) and not np.array_equal(model.policy.mean, start)
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("cls", CLASSES)
+def test_same_seed_same_run(cls, setup):
+    """The seed fixes exploration and environment noise: equal means after learning; another seed differs."""
+    runs = [make(setup, cls, seed=s).learn(3 * steps_per_update(setup)).policy.mean for s in (4, 4, 5)]
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert not np.array_equal(runs[0], runs[2])
+
+
+# --- save / load ------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+@pytest.mark.parametrize("cls", CLASSES)
+def test_save_load_keeps_the_state_and_learn_resumes(tmp_path, cls, setup):
+    """Exact after a load: theta, the exploration std, the exploration generator's state, the update and trial
+    counts. Resuming draws the same exploration as an uninterrupted run (the same psi); on the noise-free set-ups
+    (Cannon0, the toy) it is the same run. On Cannon1 the environment's noise generator is not saved (a new
+    environment is passed to ``load``), so the resumed trials' scores differ from the uninterrupted run's."""
+    per = steps_per_update(setup)
+    straight, first = make(setup, cls, seed=3), make(setup, cls, seed=3)
+    straight_psi: list[np.ndarray] = []
+    straight.learn(4 * per, callback=_Check(lambda m: straight_psi.append(m.trial_buffer.arrays()[0])))
+    first.learn(2 * per)
+    first.save(tmp_path / "model")
+    loaded = type(first).load(tmp_path / "model", env=_env(setup))
+    np.testing.assert_array_equal(loaded.policy.mean, first.policy.mean)
+    np.testing.assert_array_equal(loaded.policy.exploration_std, first.policy.exploration_std)
+    assert loaded._exploration_rng.bit_generator.state == first._exploration_rng.bit_generator.state
+    assert (loaded._n_updates, loaded._n_trials_total, loaded.num_timesteps) == (2, 2 * N_TRIALS, 2 * per)
+    assert (loaded.estimator, loaded.resample, loaded.n_trials) == (first.estimator, first.resample, N_TRIALS)
+    resumed_psi: list[np.ndarray] = []
+    loaded.learn(2 * per, callback=_Check(lambda m: resumed_psi.append(m.trial_buffer.arrays()[0])),
+                 reset_num_timesteps=False)  # fmt: skip
+    assert loaded.num_timesteps == straight.num_timesteps and loaded._n_updates == 4
+    np.testing.assert_array_equal(np.array(resumed_psi), np.array(straight_psi[2:]))
+    if setup in ("Cannon0", "step"):
+        np.testing.assert_array_equal(loaded.policy.mean, straight.policy.mean)
+    else:
+        assert not np.array_equal(loaded.policy.mean, straight.policy.mean)
+
+
+# --- callbacks --------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cls", CLASSES)
+def test_stop_eval_and_checkpoint_callbacks(tmp_path, cls):
+    """SB3's StopTrainingOnMaxEpisodes stops after whole trials; EvalCallback evaluates the mean (deterministic)
+    policy on schedule; CheckpointCallback's files load to the parameters of their time."""
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback, StopTrainingOnMaxEpisodes
+
+    model = make("step", cls)
+    model.learn(10_000, callback=StopTrainingOnMaxEpisodes(max_episodes=7))
+    assert model.num_timesteps == 7 * 3  # stopped at the 7th trial's end, mid-rollout
+
+    model = make("Cannon0", cls)
+    evaluate = EvalCallback(
+        make_vec_env("Cannon0-v0"), eval_freq=N_TRIALS, n_eval_episodes=2, log_path=str(tmp_path), verbose=0
+    )
+    checkpoints = CheckpointCallback(save_freq=2 * N_TRIALS, save_path=str(tmp_path), name_prefix="ckpt", verbose=0)
+    thetas: list[np.ndarray] = []
+    means = _Check(lambda m: thetas.append(m.policy.mean))  # at each rollout's end, before its update
+    model.learn(4 * N_TRIALS, callback=CallbackList([evaluate, checkpoints, means]))
+    evaluations = np.load(tmp_path / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [5, 10, 15, 20]
+    # the evaluation at step 5k runs in rollout k's last step, before its update: the score of theta_k, no noise
+    from envs.cannon import expected_score
+
+    for k, results in enumerate(evaluations["results"]):
+        np.testing.assert_allclose(results, expected_score(thetas[k], np.zeros((2, 2))), rtol=1e-6)
+    for steps in (10, 20):
+        saved = type(model).load(tmp_path / f"ckpt_{steps}_steps.zip")
+        np.testing.assert_array_equal(saved.policy.mean, thetas[steps // N_TRIALS - 1])
+
+
+# --- predict ----------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cls", CLASSES)
+def test_predict_deterministic_is_the_mean_and_stochastic_draws_per_call(cls):
+    """``predict(deterministic=True)`` is the controller at theta. ``predict(deterministic=False)`` draws a fresh
+    parameter vector for every call and every observation row (from torch's generator, not the exploration
+    generator): unlike training, which holds one draw for a whole trial, consecutive stochastic calls within
+    an episode act under different parameter vectors."""
+    model = make("Cannon0", cls)
+    state = model._exploration_rng.bit_generator.state
+    obs = np.zeros((1, 1), dtype=np.float32)
+    np.testing.assert_allclose(model.predict(obs, deterministic=True)[0][0], [35.0, 90.0])
+    draws = np.array([model.predict(obs, deterministic=False)[0][0] for _ in range(400)])
+    assert len({tuple(d) for d in draws}) == 400
+    z = (draws.mean(axis=0) - [35.0, 90.0]) / (np.array([1.0, 2.0]) / np.sqrt(400))
+    assert np.all(np.abs(z) < 4), z
+    np.testing.assert_allclose(draws.std(axis=0), [1.0, 2.0], rtol=0.15)  # sd of a sample sd: 1/sqrt(800) = 3.5 %
+    assert model._exploration_rng.bit_generator.state == state

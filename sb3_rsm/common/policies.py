@@ -43,6 +43,11 @@ class _ConstantController(nn.Module):
 class EpisodicPolicy(BasePolicy):
     """Deterministic controller with Gaussian exploration over its flattened parameter vector.
 
+    ``predict(obs, deterministic=True)`` is the controller at theta. ``predict(obs, deterministic=False)`` draws a
+    fresh parameter vector theta + epsilon for every call and every observation row (from torch's generator, not
+    the algorithm's exploration generator), whereas training holds one draw for a whole trial (``resample="trial"``):
+    a stochastic rollout through ``predict`` is not a training trial.
+
     :param observation_space: observation space of the environment
     :param action_space: action space (a ``Box``)
     :param lr_schedule: learning-rate schedule (the optimizer is built with its initial value)
