@@ -492,9 +492,9 @@ def test_total_noise_cov() -> None:
     np.testing.assert_allclose(total_noise_cov(0, SIGMA_E[0]), SIGMA_E[0])
     np.testing.assert_allclose(total_noise_cov(1, SIGMA_E[1]), np.diag([1.1, 4.4]))
     np.testing.assert_allclose(total_noise_cov(1, [0.1, 0.4], actuator_noise_scale=0.5), np.diag([0.6, 2.4]))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="variant must be 0"):
         total_noise_cov(3, SIGMA_E[1])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="pi must be finite"):
         expected_score([45.0, np.nan], SIGMA_U)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="n_points must be a positive integer"):
         expected_score([45.0, 99.0], SIGMA_U, n_points=0)

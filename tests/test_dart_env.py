@@ -207,7 +207,7 @@ def test_non_finite_actions_raise(bad: float) -> None:
     env.reset(seed=0)
     action = GOOD_KNOTS.copy()
     action[4] = bad
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="the action must be finite"):
         env.step(action)
 
 

@@ -154,9 +154,9 @@ def test_non_finite_action_raises(bad):
     env.reset(seed=0)
     action = default_action()
     action[5] = bad
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="the action must be finite"):
         env.step(action)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"shape \(24,\), got \(23,\)"):
         env.step(np.zeros(23))
 
 
