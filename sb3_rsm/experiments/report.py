@@ -278,8 +278,8 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
     lines += ["## Hyperparameters", ""]
     lines += [
         "From `zoo_configs/<algo>.yml` (key: env id), with estimator, n_trials, n_timesteps and resample set by the "
-        "figure's protocol. ⚠ marks cells where the entry, or a key of it, was missing and a documented default "
-        "(`sb3_rsm/experiments/configs.py`) was used.",
+        "figure's protocol. ⚠ marks cells where a key of the entry was ignored (see notes); a missing file, entry "
+        "or required key is not filled in: that cell does not run (see the failures below).",
         "",
     ]
     lines += _table(

@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -175,6 +176,11 @@ def plan_sweep(
     :param gradient: plan the gradient-quality jobs too
     :param unavailable: precomputed availability (default: try to build every task's environment)
     """
+    from sb3_rsm.zoo import CONFIG_DIR
+
+    config_dir = CONFIG_DIR if config_dir is None else Path(config_dir)
+    if not config_dir.is_dir():  # every cell would go unrun: that is an installation error, not a config's
+        raise FileNotFoundError(f"no hyperparameter folder {config_dir}")
     claims = claims_for({e.figure for e in experiments})
     cells = _cells_needed(experiments, claims)
     if unavailable is None:

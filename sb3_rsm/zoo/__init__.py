@@ -12,8 +12,9 @@ own scripts, so every rl-zoo3 option works, once these are in place:
   imports by name;
 - ``learning_rate: lin_X`` becomes SB3's own ``LinearSchedule`` rather than rl-zoo3's ``SimpleLinearSchedule``
   (same values), and a constant stays a float, so a saved model loads without rl-zoo3;
-- the defaults suit this package: ``--conf-file`` is ``zoo_configs/<algo>.yml`` when that file exists,
-  ``--algo`` is ``rsm``, ``--device`` is ``cpu`` (the controllers are tiny); ``enjoy`` / ``record_video``
+- the defaults suit this package: ``--conf-file`` is ``<CONFIG_DIR>/<algo>.yml`` for our algorithms (a
+  missing file or entry is a command-line error, exit code 2), ``--algo`` is ``rsm``, ``--device`` is ``cpu``
+  (the controllers are tiny); ``enjoy`` / ``record_video``
   read ``-f logs`` (train's default) instead of downloading from the Hugging Face hub, and ``enjoy`` does not
   render the thesis's tasks on screen (they render ``rgb_array`` only; ``record_video`` films them). Defaults
   are placed before the user's arguments, so anything given on the command line wins.
@@ -27,6 +28,7 @@ from __future__ import annotations
 import argparse
 import copy
 import functools
+import importlib.resources
 import runpy
 import sys
 from collections.abc import Callable, Sequence
@@ -51,8 +53,24 @@ __all__ = [
     "zoo_entry",
 ]
 
-#: where the hyperparameter files live (a checkout's or editable install's top level)
-CONFIG_DIR: Path = Path(__file__).resolve().parents[2] / "zoo_configs"
+
+def _find_config_dir() -> Path:
+    """The hyperparameter files: the wheel's package data, else a checkout's (or editable install's) ``zoo_configs/``.
+
+    The repository keeps one copy, the top-level ``zoo_configs/``; building a wheel copies it to the package data
+    ``sb3_rsm/zoo/configs/`` (``setup.py``), found here through :mod:`importlib.resources`.
+    """
+    packaged = importlib.resources.files("sb3_rsm.zoo").joinpath("configs")
+    if packaged.is_dir():
+        if not isinstance(packaged, Path):  # e.g. a zipped install: load_config needs files on disk
+            raise RuntimeError(f"sb3_rsm's hyperparameter files must be on disk, found {packaged!r}")
+        return packaged
+    checkout = Path(__file__).resolve().parents[2] / "zoo_configs"
+    return checkout if checkout.is_dir() else Path(str(packaged))  # missing: config_file names the path
+
+
+#: where the hyperparameter files live: ``sb3_rsm/zoo/configs/`` in a wheel, ``zoo_configs/`` in a checkout
+CONFIG_DIR: Path = _find_config_dir()
 
 #: the rl-zoo3 scripts this entry point runs
 SCRIPTS: tuple[str, ...] = ("train", "enjoy", "record_video", "plot_train", "plot_from_file", "all_plots")
@@ -65,7 +83,7 @@ PROFILES: tuple[str, ...] = ("thesis", "fast")
 
 
 def config_file(algo: str, profile: str = "thesis") -> Path:
-    """The hyperparameter file of ``algo`` (it exists for every key of :data:`sb3_rsm.ALGOS`).
+    """The hyperparameter file of ``algo`` (it exists for every key of :data:`sb3_rsm.ALGOS`; this does not check).
 
     :param profile: ``"thesis"``, ``zoo_configs/<algo>.yml`` (the thesis's step rule and fixed exploration), or
         ``"fast"``, ``zoo_configs/fast/<algo>.yml`` (the adaptive step rule, tuned for the fewest trials)
@@ -76,8 +94,13 @@ def config_file(algo: str, profile: str = "thesis") -> Path:
 
 
 def load_config(path: str | Path) -> dict[str, Any]:
-    """A hyperparameter file's mapping of env ids to entries (cached; an edited file is read again). Don't mutate it."""
+    """A hyperparameter file's mapping of env ids to entries (cached; an edited file is read again). Don't mutate it.
+
+    :raises FileNotFoundError: naming the file, when it does not exist
+    """
     path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no hyperparameter file {path}")
     return _load_yaml(str(path), path.stat().st_mtime)
 
 
@@ -94,8 +117,15 @@ def _load_yaml(path: str, mtime: float) -> dict[str, Any]:
 
 
 def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]:
-    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile`` (deep: the file is cached)."""
-    return copy.deepcopy(load_config(config_file(algo, profile))[env_id])
+    """A copy of ``env_id``'s entry in ``algo``'s hyperparameter file of ``profile`` (deep: the file is cached).
+
+    :raises KeyError: naming the file and its env ids, when it has no entry for ``env_id``
+    """
+    path = config_file(algo, profile)
+    data = load_config(path)
+    if env_id not in data:
+        raise KeyError(f"{path} has no entry {env_id!r}; it has {', '.join(map(str, data))}")
+    return copy.deepcopy(data[env_id])
 
 
 def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int | None = None, **kwargs: Any):
@@ -195,18 +225,25 @@ def _convert_episodic_params(params: dict[str, Any]) -> dict[str, Any]:
 # --- the command line ----------------------------------------------------------------------------------------
 
 
+def _known(args: Sequence[str]) -> argparse.Namespace:
+    """The few rl-zoo3 options this entry point looks at (the rest go to rl-zoo3 untouched)."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="rsm")
+    parser.add_argument("--env", default=None)
+    parser.add_argument("-conf", "--conf-file", default=None)
+    parser.add_argument("--gym-packages", nargs="+", default=[])
+    return parser.parse_known_args(args)[0]
+
+
 def _defaults(script: str, args: Sequence[str]) -> list[str]:
     """Arguments that go *before* the user's (argparse keeps the last value given, so the user's win)."""
     if script not in ("train", "enjoy", "record_video"):
         return []
-    parser = argparse.ArgumentParser(add_help=False)
-    parser.add_argument("--algo", default="rsm")
-    parser.add_argument("--env", default="")
-    known = parser.parse_known_args(args)[0]
+    known = _known(args)
     defaults = ["--algo", "rsm"]
     if script == "train":
         defaults += ["--device", "cpu"]
-        if config_file(known.algo).is_file():
+        if known.algo in ALGOS:  # a missing file is an error (_argument_error), never rl-zoo3's defaults
             defaults += ["--conf-file", str(config_file(known.algo))]
     else:
         defaults += ["-f", "logs"]
@@ -215,6 +252,29 @@ def _defaults(script: str, args: Sequence[str]) -> list[str]:
         if known.env in TASK_IDS:  # they render "rgb_array" only; enjoy would ask for "human"
             defaults += ["--no-render"]
     return defaults
+
+
+def _argument_error(script: str, args: Sequence[str]) -> str | None:
+    """What is wrong with ``--env`` / ``--algo`` before rl-zoo3 sees them (it would end in a traceback), or None."""
+    if script not in ("train", "enjoy", "record_video"):
+        return None
+    import importlib
+
+    import gymnasium
+
+    known = _known(args)
+    for module in known.gym_packages:  # they may register the environment (rl-zoo3 imports them too)
+        importlib.import_module(module)
+    if known.env is not None and known.env not in gymnasium.envs.registry:
+        return f"argument --env: unknown environment {known.env!r} (the thesis's tasks: {', '.join(TASK_IDS)})"
+    if script == "train" and known.algo in ALGOS and known.conf_file is None:
+        path = config_file(known.algo)
+        if not path.is_file():
+            return f"argument --algo: {known.algo}'s hyperparameter file {path} is missing (give one with --conf-file)"
+        env_id = known.env or "CartPole-v1"  # rl-zoo3's default
+        if env_id not in load_config(path):
+            return f"argument --env: {path.name} has no entry {env_id!r} for --algo {known.algo} (give one with --conf-file)"
+    return None
 
 
 def _script(name: str) -> Callable[[], None]:
@@ -240,7 +300,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         print(f"usage: python -m sb3_rsm.zoo {{{','.join(SCRIPTS)}}} [rl-zoo3 options]  (SCRIPT --help for them)")
         print(f"algorithms: {', '.join(ALGOS)} (and rl-zoo3's); configs: {CONFIG_DIR}")
         if argv and argv[0] not in ("-h", "--help"):
-            raise SystemExit(f"unknown script {argv[0]!r}")
+            print(f"python -m sb3_rsm.zoo: error: unknown script {argv[0]!r}", file=sys.stderr)
+            raise SystemExit(2)
         return
     script, args = argv[0], argv[1:]
     try:
@@ -249,6 +310,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         if error.name != "rl_zoo3":
             raise
         raise SystemExit("python -m sb3_rsm.zoo needs rl-zoo3: pip install 'sb3-rsm[zoo]'") from error
+    error = _argument_error(script, args)
+    if error is not None:  # argparse's convention: one line, exit code 2
+        argparse.ArgumentParser(prog=f"python -m sb3_rsm.zoo {script}", usage=argparse.SUPPRESS).error(error)
     run = _script(script)
     old_argv = sys.argv
     sys.argv = [f"sb3_rsm.zoo {script}", *_defaults(script, args), *args]  # rl-zoo3's scripts parse sys.argv
