@@ -1,6 +1,6 @@
 """Independent reference implementations and Monte-Carlo helpers for the estimator tests.
 
-Everything here is written from ``/work/shared/spec/estimators.md`` (the contract) and the thesis,
+Everything here is written from ``docs/estimators.md`` (the contract) and the thesis,
 in plain loops over trials and decisions, so that it shares no code path with ``sb3_rsm.estimators``.
 The other ``test_estimators_*`` modules import it (pytest puts ``tests/`` on ``sys.path``); the few
 tests at the bottom check the reference against itself (loops vs. the thesis's single-step matrices).

@@ -88,3 +88,19 @@ def test_zoo_command_line_mistakes(capsys, argv, message):
     code, error = _exit_code_and_error(capsys, lambda: zoo_main(argv))
     assert code == 2
     assert message in error and error.startswith("python -m sb3_rsm.zoo")
+
+
+# --- documentation inside the repository ---------------------------------------------------------------------
+
+
+def test_docs_are_in_the_repository_and_nothing_links_outside_it():
+    for name in ("estimators.md", "environments.md"):
+        assert (ROOT / "docs" / name).stat().st_size > 5_000
+    text_files = [*ROOT.glob("*.md"), *ROOT.glob("docs/*.md")]
+    for folder in ("sb3_rsm", "envs", "tests", "benchmarks", "scripts", "zoo_configs"):
+        text_files += [p for p in (ROOT / folder).rglob("*") if p.suffix in (".py", ".md", ".yml", ".sh")]
+    marker = "shared/" + "spec"  # split so this file does not match itself
+    offenders = [str(p.relative_to(ROOT)) for p in text_files if marker in p.read_text(errors="ignore")]
+    assert not offenders
+    readme = (ROOT / "README.md").read_text()
+    assert "(docs/estimators.md)" in readme and "(docs/environments.md)" in readme

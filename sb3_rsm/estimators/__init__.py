@@ -1,4 +1,4 @@
-"""Policy-gradient estimators of Lawrence (2009), per ``shared/spec/estimators.md``.
+"""Policy-gradient estimators of Lawrence (2009), per ``docs/estimators.md``.
 
 >>> from sb3_rsm.estimators import METHODS, estimate
 >>> g = estimate("rsm", psi, rewards, psi_cov)  # doctest: +SKIP

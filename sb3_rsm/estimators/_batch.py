@@ -1,6 +1,6 @@
 """Validated input of the gradient estimators: one batch of n trials at pi0.
 
-Shapes and symbols follow ``shared/spec/estimators.md`` (the contract): psi is
+Shapes and symbols follow ``docs/estimators.md`` (the contract): psi is
 (n, T, d), rewards (n, T), psi_cov (d, d) or (n, T, d, d), sensors (n, d_s).
 Everything is converted to float64 copies here, so no estimator can mutate
 what the caller passed in.

@@ -15,7 +15,7 @@ Reference gradient:
   towards 1; the table reports it.
 
 Units: natural estimators return F^-1 grad V with F = T Sigma_e^-1 (the whole trial's Fisher information,
-as in ``shared/spec/estimators.md``); they are mapped back to the plain gradient with that analytic F. All
+as in ``docs/estimators.md``); they are mapped back to the plain gradient with that analytic F. All
 errors are measured in exploration-normalised coordinates z = theta / sigma_e (the gradient times sigma_e),
 where Gaussian exploration is isotropic, so angles and speeds (or knots and Fourier terms) weigh alike.
 
