@@ -5,6 +5,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -104,3 +105,133 @@ def test_docs_are_in_the_repository_and_nothing_links_outside_it():
     assert not offenders
     readme = (ROOT / "README.md").read_text()
     assert "(docs/estimators.md)" in readme and "(docs/environments.md)" in readme
+
+
+# --- silent acceptance -> clear errors -----------------------------------------------------------------------
+
+
+def test_a_one_entry_initial_mean_for_a_two_parameter_policy_is_an_error():
+    import envs  # noqa: F401
+    from sb3_rsm import RSM
+
+    with pytest.raises(ValueError, match=r"initial_mean must be a float or have 2 entries .* got 1: \[35\.0\]"):
+        RSM("ConstantPolicy", "Cannon1-v0", policy_kwargs=dict(initial_mean=[35.0]))
+    with pytest.raises(ValueError, match="exploration_std must be a float or have 2 entries"):
+        RSM("ConstantPolicy", "Cannon1-v0", policy_kwargs=dict(exploration_std=[0.3]))
+    model = RSM("ConstantPolicy", "Cannon1-v0", policy_kwargs=dict(initial_mean=35.0))  # a float is broadcast
+    np.testing.assert_array_equal(model.policy.mean, [35.0, 35.0])
+
+
+def test_a_model_file_loads_only_through_the_class_that_saved_it(tmp_path):
+    import envs  # noqa: F401
+    from sb3_rsm import RSM, NaturalPG
+
+    path = tmp_path / "rsm_model"
+    RSM("ConstantPolicy", "Cannon0-v0", n_trials=4, seed=0).save(path)
+    with pytest.raises(ValueError, match=r"NaturalPG\.load.*saved by RSM \(estimator 'rsm'\).*load it with RSM\.load"):
+        NaturalPG.load(path)
+    assert RSM.load(path).estimator == "rsm"
+
+
+def test_learn_after_load_without_env_names_the_fix(tmp_path):
+    import envs  # noqa: F401
+    from sb3_rsm import REINFORCE
+
+    path = tmp_path / "model"
+    REINFORCE("ConstantPolicy", "Cannon0-v0", n_trials=4, seed=0).save(path)
+    model = REINFORCE.load(path)
+    with pytest.raises(ValueError, match=r"no environment; give one to REINFORCE\.load\(path, env=\.\.\.\) or call set_env"):
+        model.learn(8)
+
+
+def test_n_envs_that_do_not_divide_n_trials_warn_with_both_numbers():
+    import warnings
+
+    import envs  # noqa: F401
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_rsm import REINFORCE
+
+    with pytest.warns(UserWarning, match=r"n_envs=4 does not divide n_trials=5: .* runs 8 trials and uses 5"):
+        model = REINFORCE("ConstantPolicy", make_vec_env("Cannon0-v0", n_envs=4, seed=0), n_trials=5, seed=0)
+    model.learn(150)
+    assert model._n_updates == 19  # 8 trials (timesteps) per update: 150 // 8 + 1, not 30
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        REINFORCE("ConstantPolicy", make_vec_env("Cannon0-v0", n_envs=4, seed=0), n_trials=8, seed=0)
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: _dart(variant=True), "variant must be one of 0, 1, 2, got True"),
+        (lambda: _dart(variant=1, sensor_noise_std=-0.1), "sensor_noise_std must be a finite number >= 0"),
+        (lambda: _dart(variant=1, actuator_noise_scale=-1.0), "actuator_noise_scale must be a finite number >= 0"),
+        (lambda: _dart(variant=1, n_rbf=0), "n_rbf must be an integer >= 1, got 0"),
+        (lambda: _quadruped(variant=True), "variant must be one of 0, 1, 2, 3, got True"),
+        (lambda: _quadruped(variant=2, n_rbf=0), "n_rbf must be an integer >= 1, got 0"),
+        (lambda: _quadruped(variant=2, noise_scale=float("nan")), "noise_scale must be a finite number >= 0"),
+    ],
+)
+def test_environment_arguments_are_checked(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def _dart(**kwargs):
+    from envs.dart import DartEnv
+
+    return DartEnv(**kwargs)
+
+
+def _quadruped(**kwargs):
+    from envs.quadruped.env import QuadrupedEnv
+
+    return QuadrupedEnv(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("module", "argv", "message"),
+    [
+        ("sb3_rsm.experiments.cli", ["--figures", "nosuchfig"], "argument --figures: unknown figure 'nosuchfig'"),
+        ("sb3_rsm.experiments.cli", ["--workers", "0"], "argument --workers: must be >= 1, got 0"),
+        ("sb3_rsm.quickstart", ["--seeds", "0"], "argument --seeds: must be >= 2"),
+        ("sb3_rsm.quickstart", ["--seeds", "1"], "argument --seeds: must be >= 2"),
+    ],
+)
+def test_experiments_and_quickstart_command_line_mistakes(capsys, tmp_path, module, argv, message):
+    import importlib
+
+    main = importlib.import_module(module).main
+    code, error = _exit_code_and_error(capsys, lambda: main([*argv, "--out", str(tmp_path)]))
+    assert code == 2
+    assert message in error and error.startswith(f"python -m {module.removesuffix('.cli')}: error:")
+    assert not any(tmp_path.iterdir())  # nothing ran
+
+
+def test_the_experiments_write_inside_the_working_directory_by_default(monkeypatch):
+    import importlib
+
+    import sb3_rsm.experiments.cli as cli
+
+    monkeypatch.delenv("SB3_RSM_EXPERIMENTS", raising=False)
+    assert importlib.reload(cli).DEFAULT_OUT == Path("runs") / "experiments"
+
+
+def test_cannon_video_frames_show_the_shot():
+    """VecVideoRecorder (rl-zoo3's record_video) films after DummyVecEnv's automatic reset."""
+    import envs  # noqa: F401
+    from stable_baselines3.common.env_util import make_vec_env
+
+    venv = make_vec_env("Cannon0-v0", n_envs=1, seed=0, env_kwargs=dict(render_mode="rgb_array"))
+    venv.reset()
+    blank = venv.render()
+    _, _, dones, _ = venv.step(np.array([[45.0, 99.0]]))
+    assert dones[0]  # the episode ended and the environment has been reset
+    frame = venv.render()
+
+    def trajectory_pixels(image):  # matplotlib's tab:blue (31, 119, 180)
+        return int((np.abs(image.astype(int) - [31, 119, 180]).sum(axis=-1) < 60).sum())
+
+    assert trajectory_pixels(blank) == 0
+    assert trajectory_pixels(frame) > 100

@@ -146,6 +146,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from envs._checks import check_count, check_nonnegative, check_variant
 from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics
 from envs._mujoco.ou_noise import OUParams, ou_from_normals, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation
@@ -237,8 +238,10 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         height: int = 360,
     ) -> None:
         EzPickle.__init__(self, variant, render_mode, n_rbf, dynamics, sensor_noise_std, actuator_noise_scale, width, height)
-        if variant not in (0, 1, 2):
-            raise ValueError(f"variant must be 0, 1 or 2, got {variant!r}")
+        variant = check_variant(variant, (0, 1, 2))
+        n_rbf = check_count("n_rbf", n_rbf)
+        sensor_noise_std = check_nonnegative("sensor_noise_std", sensor_noise_std)
+        actuator_noise_scale = check_nonnegative("actuator_noise_scale", actuator_noise_scale)
         if dynamics not in ("regression", "exact"):
             raise ValueError(f"dynamics must be 'regression' or 'exact', got {dynamics!r}")
         model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))

@@ -8,6 +8,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from envs._checks import check_count, check_nonnegative, check_variant
 from envs._mujoco.ou_noise import OUParams, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation
 from envs._mujoco.rollout import trajectory_diverged
@@ -186,10 +187,9 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
         height: int = 480,
     ) -> None:
         EzPickle.__init__(self, variant, render_mode, sensor_encoding, n_rbf, noise_scale, record_streams, width, height)
-        if variant not in (0, 1, 2, 3):
-            raise ValueError(f"variant must be 0, 1, 2 or 3, got {variant!r}")
-        if not (np.isfinite(noise_scale) and noise_scale >= 0.0):
-            raise ValueError(f"noise_scale must be finite and >= 0, got {noise_scale!r}")
+        variant = check_variant(variant, (0, 1, 2, 3))
+        n_rbf = check_count("n_rbf", n_rbf)
+        noise_scale = check_nonnegative("noise_scale", noise_scale)
         super().__init__(load_model(), render_mode=render_mode, width=width, height=height, camera="track")
         self.variant = variant
         self.noisy = variant in (2, 3)

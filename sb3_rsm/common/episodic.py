@@ -22,6 +22,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
+from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
@@ -161,6 +162,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             _init_setup_model=False,
             supported_action_spaces=(spaces.Box,),
         )
+        if self.env is not None:
+            warn_surplus_trials(self.n_envs, self.n_trials, self.resample)
         if _init_setup_model:
             self._setup_model()
 
@@ -216,6 +219,13 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 f"n_trials={self.n_trials} is too few for estimator {self.estimator!r} with d={self.policy.n_params} "
                 f"parameters, T={T} decisions and d_s={self.sensor_dim or 0} sensors: it needs at least {needed}"
             )
+
+    @classmethod
+    def load(cls, path: Any, env: GymEnv | None = None, device: th.device | str = "auto", **kwargs: Any):  # type: ignore[override]
+        """SB3's ``load``, refusing a file saved by another algorithm class (see ``estimators``)."""
+        model = super().load(path, env=env, device=device, **kwargs)
+        check_loaded_estimator(cls, EpisodicPolicyGradient, model, path)
+        return model
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "trial_buffer"]
@@ -400,7 +410,18 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         reset_num_timesteps: bool = True,
         progress_bar: bool = False,
     ) -> SelfEpisodic:
-        """Train for ``total_timesteps`` environment steps (a one-step trial counts one)."""
+        """Train for ``total_timesteps`` environment steps (a one-step trial counts one).
+
+        With ``reset_num_timesteps=False`` a paused or loaded model continues from what the model holds:
+        theta, the exploration std, the exploration noise generator, the step rule's state and the
+        timestep and update counters. Not restored: the learning-rate schedule's progress is recomputed
+        over ``num_timesteps + total_timesteps`` (SB3's rule: after ``learn(150)`` then ``learn(150,
+        reset_num_timesteps=False)`` a ``lin_X`` schedule has run 1 -> 0 and then 0.5 -> 0, not 1 -> 0 once
+        over 300); a trial cut off by the pause is dropped; and an environment's own random stream (its
+        actuator, sensor or release-time noise) is not in the model file, so on a noisy task the
+        continuation is a valid run but not the numbers of one uninterrupted run.
+        """
+        require_env(self)
         return super().learn(
             total_timesteps=total_timesteps,
             callback=callback,

@@ -117,11 +117,13 @@ class EpisodicPolicy(BasePolicy):
         return np.where(bounded, (low + high) / 2, 0.0)
 
     def _as_param_vector(self, name: str, value: Any) -> np.ndarray:
-        array = np.asarray(value, dtype=np.float64).reshape(-1)
-        if array.size == 1:
-            array = np.full(self.n_params, array.item())
+        array = np.asarray(value, dtype=np.float64)
+        # only a scalar is broadcast: a list of one entry for a longer vector is a mistake, not a shorthand
+        array = np.full(self.n_params, array.item()) if array.ndim == 0 else array.reshape(-1)
         if array.shape != (self.n_params,):
-            raise ValueError(f"{name} must be a float or have {self.n_params} entries (one per parameter), got {array.size}")
+            raise ValueError(
+                f"{name} must be a float or have {self.n_params} entries (one per parameter), got {array.size}: {value!r}"
+            )
         if not np.isfinite(array).all():
             raise ValueError(f"{name} must be finite, got {value}")
         return array
