@@ -506,8 +506,7 @@ class CannonEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        super().reset(seed=seed)
-        self._last_control = None
+        super().reset(seed=seed)  # the last shot stays drawn: a VecEnv films after its automatic reset
         return self._obs(), {"sensors": np.zeros(self.sensor_dim, dtype=np.float64)}
 
     def step(self, action: ArrayLike) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
@@ -553,7 +552,11 @@ class CannonEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         return self._obs(), score, True, False, info
 
     def render(self) -> NDArray[np.uint8] | None:
-        """With ``render_mode="rgb_array"``: an RGB image (H, W, 3) of the last shot's trajectory and the target."""
+        """With ``render_mode="rgb_array"``: an RGB image (H, W, 3) of the last shot's trajectory and the target.
+
+        The last shot is kept across ``reset``, so the frame a VecEnv's video recorder takes after a step (the
+        automatic reset has already run) shows that step's shot.
+        """
         if self.render_mode != "rgb_array":
             return None
         from matplotlib.backends.backend_agg import FigureCanvasAgg

@@ -85,10 +85,14 @@ def plot(curves: dict[str, np.ndarray], optimum: float, path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m sb3_rsm.quickstart", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/quickstart"), help="output folder (logs, plot)")
-    parser.add_argument("--seeds", type=int, default=200, help="hill-climbing runs per estimator")
+    parser.add_argument("--seeds", type=int, default=200, help="hill-climbing runs per estimator (>= 2: the bands)")
     args = parser.parse_args(argv)
+    if args.seeds < 2:  # one run has no spread: the 95 % bands and the +- of the summary need two
+        parser.error(f"argument --seeds: must be >= 2 (the 95% bands need a spread), got {args.seeds}")
     args.out.mkdir(parents=True, exist_ok=True)
 
     cov = total_noise_cov(1, SIGMA_E[1])

@@ -12,8 +12,9 @@ from sb3_rsm.experiments.registry import EXPERIMENTS, PROFILES, experiments_for
 
 __all__ = ["DEFAULT_OUT", "main", "parser"]
 
-#: results live outside the repository unless ``--out`` says otherwise
-DEFAULT_OUT = Path(os.environ.get("SB3_RSM_EXPERIMENTS", Path.home() / "sb3_rsm_experiments"))
+#: results go to ``runs/experiments`` in the working directory (``runs/`` is git-ignored) unless ``--out`` or
+#: ``SB3_RSM_EXPERIMENTS`` says otherwise
+DEFAULT_OUT = Path(os.environ.get("SB3_RSM_EXPERIMENTS", Path("runs") / "experiments"))
 
 _EPILOG = """\
 examples:
@@ -53,7 +54,7 @@ def _list(args: argparse.Namespace) -> None:
 
     for name, profile in PROFILES.items():
         print(f"profile {name}: {profile.description}; runs {profile.runs}")
-    plan = plan_sweep(experiments_for(args.figures), PROFILES[args.profile], seed=args.seed, gradient=not args.no_gradient)
+    plan = plan_sweep(args.experiments, PROFILES[args.profile], seed=args.seed, gradient=not args.no_gradient)
     store = ResultStore(args.out)
     for experiment in plan.experiments:
         print(f"figure {experiment.figure}: {experiment.caption}")
@@ -64,15 +65,35 @@ def _list(args: argparse.Namespace) -> None:
         print(f"not run: {key}: {why}")
 
 
+def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    """The arguments, with a mistake reported as argparse does: one line naming the argument, exit code 2."""
+    p = parser()
+    args = p.parse_args(argv)
+    try:
+        args.experiments = experiments_for(args.figures)
+    except ValueError as exc:
+        p.error(f"argument --figures: {exc}")
+    if args.workers < 1:
+        p.error(f"argument --workers: must be >= 1, got {args.workers}")
+    return args
+
+
 def main(argv: Sequence[str] | None = None) -> None:
-    args = parser().parse_args(argv)
+    args = _parse(argv)
+    try:
+        _run(args)
+    except FileNotFoundError as exc:  # an installation without the hyperparameter files
+        raise SystemExit(f"python -m sb3_rsm.experiments: {exc}") from exc
+
+
+def _run(args: argparse.Namespace) -> None:
     if args.list:
         _list(args)
         return
     from sb3_rsm.experiments.pipeline import reproduce
 
     outcome = reproduce(
-        experiments_for(args.figures),
+        args.experiments,
         PROFILES[args.profile],
         args.out,
         workers=args.workers,
