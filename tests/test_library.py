@@ -235,3 +235,15 @@ def test_cannon_video_frames_show_the_shot():
 
     assert trajectory_pixels(blank) == 0
     assert trajectory_pixels(frame) > 100
+
+
+def test_time_estimates_agree_between_the_readmes_and_list():
+    """One number per profile: the README's commands, the experiments README's table and ``--list``."""
+    from sb3_rsm.experiments.registry import PROFILES
+
+    readme = (ROOT / "README.md").read_text().splitlines()
+    table = (ROOT / "sb3_rsm" / "experiments" / "README.md").read_text().splitlines()
+    for profile, short, long in (("quick", "15 min", "15 minutes"), ("full", "4.5 h", "4.5 hours")):
+        (command,) = [line for line in readme if f"sb3_rsm.experiments --profile {profile} --out" in line]
+        (row,) = [line for line in table if line.startswith(f"| `{profile}` |")]
+        assert f"~{short}" in command and f"about {short}" in row and f"about {long}" in PROFILES[profile].description

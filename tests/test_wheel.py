@@ -87,3 +87,4 @@ def test_zoo_train_and_the_experiments_run_from_the_installed_wheel(installed, t
     )
     report = (tmp_path / "runs" / "experiments" / "report.md").read_text()  # the default folder, in the working directory
     assert "## Figure 4.3" in report and "configs/rsm.yml[Cannon0-v0]" in report
+    assert "projected per trial from a shorter protocol" in report  # tiny projects the full cost: an overestimate

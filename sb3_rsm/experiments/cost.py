@@ -31,6 +31,7 @@ class CostEstimate:
     :param remaining_cpu_seconds: those whose results are not on disk
     :param runs: hill-climbing runs in the profile
     :param unmeasured: cells without any measured run (not counted)
+    :param scaled: cells projected per trial from a shorter protocol (``tiny``): an overestimate
     """
 
     profile: str
@@ -38,6 +39,7 @@ class CostEstimate:
     remaining_cpu_seconds: float = 0.0
     runs: int = 0
     unmeasured: list[str] = field(default_factory=list)
+    scaled: list[str] = field(default_factory=list)
 
     def wall_hours(self, workers: int, remaining: bool = False) -> float:
         seconds = self.remaining_cpu_seconds if remaining else self.total_cpu_seconds
@@ -99,6 +101,8 @@ def project_cost(
         if per_run is None:
             estimate.unmeasured.append(plan.cell_id)
             continue
+        if plan.cell_id not in same_protocol:
+            estimate.scaled.append(plan.cell_id)
         estimate.total_cpu_seconds += per_run * runs
         missing = sum(1 for run in range(runs) if not store.path(plan.job(run, full.seed)).exists())
         estimate.remaining_cpu_seconds += per_run * missing

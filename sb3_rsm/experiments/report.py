@@ -360,4 +360,10 @@ def _cost_lines(inputs: ReportInputs) -> list[str]:
         ]
         if cost.unmeasured:
             lines += [f"Not counted (no measured run yet): {len(cost.unmeasured)} cells."]
+        if cost.scaled:
+            lines += [
+                f"{len(cost.scaled)} cells are projected per trial from a shorter protocol than the {cost.profile} "
+                "profile's: an overestimate, as each run's fixed set-up is then counted per trial. The `quick` "
+                "profile's report, measured at the thesis's protocol, gives the figure to plan with."
+            ]
     return lines
