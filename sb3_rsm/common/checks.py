@@ -8,9 +8,10 @@ from typing import Any
 __all__ = ["check_loaded_estimator", "require_env", "warn_surplus_trials"]
 
 
-def _offering_classes(base: type, estimator: str) -> list[str]:
+def _offering_classes(base: type[Any], estimator: str) -> list[str]:
     """Names of ``base``'s subclasses (at any depth) whose own ``estimators`` contain ``estimator``."""
-    names, stack = [], list(base.__subclasses__())
+    names: list[str] = []
+    stack: list[type[Any]] = list(base.__subclasses__())
     while stack:
         cls = stack.pop()
         stack.extend(cls.__subclasses__())
@@ -19,7 +20,7 @@ def _offering_classes(base: type, estimator: str) -> list[str]:
     return sorted(names)
 
 
-def check_loaded_estimator(cls: type, base: type, model: Any, path: Any) -> None:
+def check_loaded_estimator(cls: Any, base: type[Any], model: Any, path: Any) -> None:
     """Refuse a model file saved by another algorithm class (its estimator is not one ``cls`` offers).
 
     The estimator names of the classes are disjoint, so the saved estimator tells which class wrote the file.

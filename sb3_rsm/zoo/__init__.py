@@ -310,9 +310,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         if error.name != "rl_zoo3":
             raise
         raise SystemExit("python -m sb3_rsm.zoo needs rl-zoo3: pip install 'sb3-rsm[zoo]'") from error
-    error = _argument_error(script, args)
-    if error is not None:  # argparse's convention: one line, exit code 2
-        argparse.ArgumentParser(prog=f"python -m sb3_rsm.zoo {script}", usage=argparse.SUPPRESS).error(error)
+    mistake = _argument_error(script, args)
+    if mistake is not None:  # argparse's convention: one line, exit code 2
+        argparse.ArgumentParser(prog=f"python -m sb3_rsm.zoo {script}", usage=argparse.SUPPRESS).error(mistake)
     run = _script(script)
     old_argv = sys.argv
     sys.argv = [f"sb3_rsm.zoo {script}", *_defaults(script, args), *args]  # rl-zoo3's scripts parse sys.argv
