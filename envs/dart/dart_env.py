@@ -181,6 +181,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from envs._checks import check_count, check_nonnegative, check_variant
 from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics
 from envs._mujoco.ou_noise import OUParams, ou_from_normals, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation
@@ -310,8 +311,10 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
             sensor_encoding,
             release_degree,
         )
-        if variant not in (0, 1, 2):
-            raise ValueError(f"variant must be 0, 1 or 2, got {variant!r}")
+        variant = check_variant(variant, (0, 1, 2))
+        n_rbf = check_count("n_rbf", n_rbf)
+        sensor_noise_std = check_nonnegative("sensor_noise_std", sensor_noise_std)
+        actuator_noise_scale = check_nonnegative("actuator_noise_scale", actuator_noise_scale)
         if dynamics not in ("regression", "exact"):
             raise ValueError(f"dynamics must be 'regression' or 'exact', got {dynamics!r}")
         if sensor_encoding is None:

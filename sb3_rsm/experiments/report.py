@@ -305,8 +305,8 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
     lines += ["## Hyperparameters", ""]
     lines += [
         "From `zoo_configs/<algo>.yml` (key: env id), with estimator, n_trials, n_timesteps and resample set by the "
-        "figure's protocol. ⚠ marks cells where the entry, or a key of it, was missing and a documented default "
-        "(`sb3_rsm/experiments/configs.py`) was used.",
+        "figure's protocol. ⚠ marks cells where a key of the entry was ignored (see notes); a missing file, entry "
+        "or required key is not filled in: that cell does not run (see the failures below).",
         "",
     ]
     lines += _table(
@@ -387,4 +387,10 @@ def _cost_lines(inputs: ReportInputs) -> list[str]:
         ]
         if cost.unmeasured:
             lines += [f"Not counted (no measured run yet): {len(cost.unmeasured)} cells."]
+        if cost.scaled:
+            lines += [
+                f"{len(cost.scaled)} cells are projected per trial from a shorter protocol than the {cost.profile} "
+                "profile's: an overestimate, as each run's fixed set-up is then counted per trial. The `quick` "
+                "profile's report, measured at the thesis's protocol, gives the figure to plan with."
+            ]
     return lines
