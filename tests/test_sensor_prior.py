@@ -126,6 +126,15 @@ def test_other_methods_see_the_corrected_score(method: str) -> None:
         rtol=1e-12,
         atol=1e-12,
     )
+    per_decision = rng.standard_normal((3, 2))  # one h0_t per decision: f_t - S h0_t
+    returns = np.cumsum(rewards[:, ::-1], axis=1)[:, ::-1] - sensors @ per_decision.T
+    rewards_of_returns = returns - np.hstack([returns[:, 1:], np.zeros((6, 1))])
+    np.testing.assert_allclose(
+        estimate(method, psi, rewards, np.eye(2), sensors, sensor_prior_mean=per_decision),
+        estimate(method, psi, rewards_of_returns, np.eye(2)),
+        rtol=1e-10,
+        atol=1e-10,
+    )
 
 
 @pytest.mark.parametrize(
@@ -222,7 +231,7 @@ def test_memory_holds_the_last_k_steps_and_weighs_them_by_decay() -> None:
     assert memory.n_trials == 24 and len(memory.steps) == 2
     model = memory.fit()
     assert model is not None and model.n_trials == 24
-    np.testing.assert_allclose(model.coefficients, A_S, atol=0.3)
+    np.testing.assert_allclose(model.coefficients, A_S[None], atol=0.3)  # one row: T = 1
     # the information is that of 12 + 0.5 * 12 trials of unit-variance sensors, roughly
     assert 8 < np.trace(model.information) / 3 < 30
 
@@ -231,3 +240,33 @@ def test_memory_holds_the_last_k_steps_and_weighs_them_by_decay() -> None:
 def test_memory_rejects_bad_settings(size: int, decay: float, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         SensorMemory(size, decay)
+
+
+@pytest.mark.parametrize(("method", "min_ratio"), [("reinforce", 2.0), ("rsm", 3.0), ("rsm_sensor", 1.2)])
+def test_time_variant_forms_take_the_memory(method: str, min_ratio: float) -> None:
+    """T = 3 decisions, r_t = psi_t a + noise_t, the sensor is the trial's summed noise (known only at its end):
+    it explains all of f_1's noise but only a third of f_3's, so the memory fits one h_t per decision. With them
+    the estimators stay unbiased and get more accurate (seed 8: ratios 2.9, 4.4 and 1.55; rsm_sensor already
+    fits the sensors in its batch). (The fitted baselines are left out: eq. 2.9's O(1/n) bias shows here.)"""
+    rng = np.random.default_rng(8)
+    n, T, a = 12, 3, np.array([1.0, -0.5])
+
+    def batch():
+        psi = rng.standard_normal((n, T, 2))
+        noise = 2.0 * rng.standard_normal((n, T))
+        return psi, psi @ a + noise, noise.sum(axis=1, keepdims=True)
+
+    plain, with_memory = [], []
+    for _ in range(600):
+        memory = SensorMemory(3)
+        for _ in range(3):
+            memory.add(*batch(), std=np.ones(2))
+        psi, rewards, sensors = batch()
+        plain.append(estimate(method, psi, rewards, np.eye(2), sensors, ridge=1e-9))
+        opts = options_with_memory(memory, method, {"ridge": 1e-9})
+        with_memory.append(estimate(method, psi, rewards, np.eye(2), sensors, **opts))
+    with_memory_arr = np.array(with_memory)
+    mean, se = with_memory_arr.mean(axis=0), with_memory_arr.std(axis=0, ddof=1) / np.sqrt(600)
+    assert np.all(np.abs(mean - T * a) < 4 * se), (mean, se)  # d/dtheta of sum_t psi_t a: T a with Sigma = I
+    ratio = np.mean(np.sum((np.array(plain) - T * a) ** 2, axis=1)) / np.mean(np.sum((with_memory_arr - T * a) ** 2, axis=1))
+    assert ratio > min_ratio, ratio

@@ -31,18 +31,20 @@ __all__ = ["SensorMemory", "SensorModel", "options_with_memory"]
 
 @dataclass(frozen=True)
 class SensorModel:
-    """h, the sensor coefficients, with Lambda_h, their information in trials (the estimators' unit).
+    """h_t, the sensor coefficients of every decision's return-to-go, with Lambda_h, their information in
+    trials (the estimators' unit).
 
-    :param coefficients: h, (d_s,)
-    :param information: the Schur complement of the memory fit's normal matrix on the sensor block, (d_s, d_s)
+    :param coefficients: h_t, (T, d_s); row t explains f_t = sum_{u >= t} r_u (one row when T = 1)
+    :param information: the Schur complement of the memory fit's normal matrix on the sensor block, averaged
+        over the decisions, (d_s, d_s)
     :param n_trials: the trials it was fitted on
-    :param ridge: the ridge on h that leave-one-out chose
+    :param ridge: the ridge on h that leave-one-out chose, per decision (T,)
     """
 
     coefficients: np.ndarray
     information: np.ndarray
     n_trials: int
-    ridge: float
+    ridge: np.ndarray
 
 
 class SensorMemory:
@@ -58,6 +60,7 @@ class SensorMemory:
         if not (np.isfinite(decay) and 0 < decay <= 1):
             raise ValueError(f"sensor_memory_decay must be in (0, 1], got {decay!r}")
         self.size, self.decay = int(size), float(decay)
+        # per step: exploration to go (n, T, d) in std units, sensors (n, d_s), returns to go (n, T)
         self.steps: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque(maxlen=max(self.size, 1))
 
     @property
@@ -66,39 +69,49 @@ class SensorMemory:
 
     def add(self, psi: np.ndarray, rewards: np.ndarray, sensors: np.ndarray, std: np.ndarray) -> None:
         """Remember one step's trials: psi (n, T, d), rewards (n, T), sensors (n, d_s), exploration std (d,)."""
-        if self.size:
-            exploration = psi.sum(axis=1) * std  # sum_t eps_t / sigma: N(0, T I) whatever the policy's units
-            self.steps.append((exploration.copy(), np.array(sensors, dtype=np.float64), rewards.sum(axis=1)))
+        if not self.size:
+            return
+        if self.steps and self.steps[-1][2].shape[1] != rewards.shape[1]:
+            self.steps.clear()  # the decisions per trial changed: the old fits explain other returns
+        to_go = np.cumsum(psi[:, ::-1] * std, axis=1)[:, ::-1]  # sum_{u >= t} eps_u / sigma
+        returns = np.cumsum(rewards[:, ::-1], axis=1)[:, ::-1]
+        self.steps.append((to_go.copy(), np.array(sensors, dtype=np.float64), returns))
 
     def fit(self) -> SensorModel | None:
         """The sensor model of the remembered steps; None until they hold more trials than coefficients."""
         if not self.steps:
             return None
-        K, d, d_s = len(self.steps), self.steps[0][0].shape[1], self.steps[0][1].shape[1]
+        K, (_, T, d), d_s = len(self.steps), self.steps[0][0].shape, self.steps[0][1].shape[1]
         rows = self.n_trials
-        with_exploration = rows >= K + d + d_s + 2  # else the shared linear term would eat the degrees of freedom
         if rows < K + d_s + 2 or d_s == 0:
             return None
-        blocks, weights = [], []
-        for age, (z, s, _) in enumerate(reversed(self.steps)):
+        with_exploration = rows >= K + d + d_s + 2  # else the shared linear term would eat the degrees of freedom
+        fits = [self._fit_decision(t, K, with_exploration) for t in range(T)]
+        coefficients = np.array([h for h, _, _ in fits])
+        information = np.mean([info for _, info, _ in fits], axis=0)
+        return SensorModel(coefficients, information, rows, np.array([ridge for _, _, ridge in fits]))
+
+    def _fit_decision(self, t: int, K: int, with_exploration: bool) -> tuple[np.ndarray, np.ndarray, float]:
+        """h_t, its information and the chosen ridge: f_t on [one intercept per step, exploration to go, S]."""
+        blocks, weights, scores = [], [], []
+        for age, (z, s, f) in enumerate(reversed(self.steps)):
             intercepts = np.zeros((len(s), K))
             intercepts[:, age] = 1.0
-            blocks.append(np.hstack([intercepts, z, s] if with_exploration else [intercepts, s]))
+            blocks.append(np.hstack([intercepts, z[:, t], s] if with_exploration else [intercepts, s]))
             weights.append(np.full(len(s), self.decay**age))
-        X, w = np.vstack(blocks), np.concatenate(weights)
-        f = np.concatenate([score for _, _, score in reversed(self.steps)])
-        m = X.shape[1]
+            scores.append(f[:, t])
+        X, w, f_t = np.vstack(blocks), np.concatenate(weights), np.concatenate(scores)
+        m, d_s = X.shape[1], self.steps[0][1].shape[1]
         sensor_mask = np.zeros(m, dtype=bool)
         sensor_mask[m - d_s :] = True
-        coefficients, strengths = fit_with_prior(
-            X[:, None], w[:, None], f[:, None], Prior(np.zeros((m, m)), (("h", sensor_mask, None),))
-        )
+        prior = Prior(np.zeros((m, m)), (("h", sensor_mask, None),))
+        coefficients, strengths = fit_with_prior(X[:, None], w[:, None], f_t[:, None], prior)
         normal = (X * w[:, None]).T @ X + strengths["h"] * np.diag(sensor_mask.astype(float))
         other = ~sensor_mask
         schur = normal[np.ix_(sensor_mask, sensor_mask)] - normal[np.ix_(sensor_mask, other)] @ solve_min_norm(
             normal[np.ix_(other, other)], normal[np.ix_(other, sensor_mask)]
         )
-        return SensorModel(coefficients[sensor_mask], (schur + schur.T) / 2, rows, strengths["h"])
+        return coefficients[sensor_mask], (schur + schur.T) / 2, strengths["h"]
 
 
 def options_with_memory(memory: SensorMemory, estimator: str, options: dict[str, Any]) -> dict[str, Any]:

@@ -69,7 +69,7 @@ def estimate_with_stats(
     if sensors is None and (method in SENSOR_METHODS or opts["sensor_prior_mean"] is not None):
         why = f"method {method!r}" if method in SENSOR_METHODS else "sensor_prior_mean"
         raise ValueError(f"sensors: {why} needs sensor data (an (n, d_s) array), got None")
-    check_sensor_prior(opts, batch.d_s)
+    check_sensor_prior(opts, batch.T, batch.d_s)
     needed = min_trials(method, batch.T, batch.d, batch.d_s, **options)
     if batch.n < needed:
         raise ValueError(
@@ -82,16 +82,17 @@ def estimate_with_stats(
 
 
 def _with_sensor_correction(method: str, batch: Batch, opts: dict) -> GradientEstimate:
-    """Prior mean h0 on the sensor coefficients: estimate from f - S h0 (every f_t of a trial), zero-mean prior.
+    """Prior mean h0 on the sensor coefficients: estimate from f_t - S h0_t, with a zero-mean prior.
 
-    For the sensor methods this is the MAP solve with the prior centred on h0 (the deviation h - h0 is
-    fitted, and G has zeros in the sensor rows); for the others h0 is simply removed from the score.
-    The explained variance is reported against the uncorrected returns.
+    h0 is one row for every decision's return-to-go, or one row h0_t per decision (a sensor read at the end
+    of a trial explains less of the return-to-go of its later decisions). For the sensor methods this is the
+    MAP solve with the prior centred on h0 (the deviation from h0 is fitted, and G has zeros in the sensor
+    rows); for the others h0 is simply removed from the returns. The explained variance is reported
+    against the uncorrected returns.
     """
-    correction = batch.sensors @ opts["sensor_prior_mean"]
-    rewards = batch.rewards.copy()
-    rewards[:, -1] -= correction  # f_t = sum_{u >= t} r_u: the last reward reaches every return-to-go
-    shifted = Batch(batch.psi, rewards, batch.psi_cov, batch.sensors)
+    h0 = np.broadcast_to(opts["sensor_prior_mean"], (batch.T, batch.d_s))
+    per_decision = np.vstack([h0[:-1] - h0[1:], h0[-1:]])  # f_t = sum_{u >= t} r_u: r_t loses S (h0_t - h0_{t+1})
+    shifted = Batch(batch.psi, batch.rewards - batch.sensors @ per_decision.T, batch.psi_cov, batch.sensors)
     result = REGISTRY[method](shifted, opts)
     spread, shifted_spread = (float(np.sum((b.returns - b.returns.mean(axis=0)) ** 2)) for b in (batch, shifted))
     unexplained = 1.0 if np.isnan(result.explained_variance) else 1.0 - result.explained_variance
@@ -119,7 +120,7 @@ def estimate(
     :param psi_cov: covariance of each eligibility, (d, d) broadcast or (n, T, d, d)
     :param sensors: encoded sensor features, (n, d_s); required by the sensor methods
     :param options: ``ridge``, ``sensor_ridge`` (numbers >= 0, or ``"loo"`` to choose them by leave-one-out),
-        ``sensor_penalty``, ``gamma`` (numbers >= 0), ``sensor_prior_mean`` h0 (d_s,) and ``sensor_prior_info``
+        ``sensor_penalty``, ``gamma`` (numbers >= 0), ``sensor_prior_mean`` h0 (d_s,) or (T, d_s) and ``sensor_prior_info``
         Lambda_h (d_s, d_s): a Gaussian prior on the sensor coefficients (see ``docs/estimators.md``)
     :return: the gradient estimate, (d,) float64
     """

@@ -57,11 +57,14 @@ def parse_options(options: dict[str, object]) -> dict[str, Any]:
     return parsed
 
 
-def check_sensor_prior(opts: dict[str, Any], d_s: int) -> None:
-    """The sensor prior's mean must be (d_s,) and its information (d_s, d_s), symmetric and PSD."""
+def check_sensor_prior(opts: dict[str, Any], T: int, d_s: int) -> None:
+    """The sensor prior's mean must be (d_s,) or one row per decision (T, d_s), its information (d_s, d_s),
+    symmetric and positive semi-definite."""
     mean, info = opts["sensor_prior_mean"], opts["sensor_prior_info"]
-    if mean is not None and mean.shape != (d_s,):
-        raise ValueError(f"sensor_prior_mean must have shape (d_s,) = {(d_s,)} to match sensors, got {mean.shape}")
+    if mean is not None and mean.shape not in ((d_s,), (T, d_s)):
+        raise ValueError(
+            f"sensor_prior_mean must have shape (d_s,) = {(d_s,)} or (T, d_s) = {(T, d_s)} to match sensors, got {mean.shape}"
+        )
     if info is None:
         return
     if info.shape != (d_s, d_s):
