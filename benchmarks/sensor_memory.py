@@ -30,6 +30,7 @@ TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
 VARIANTS: list[tuple[str, str, dict[str, Any]]] = [
     ("baseline", "reinforce", {"estimator": "baseline"}),
     ("baseline + memory 10", "reinforce", {"estimator": "baseline", "sensor_memory": 10}),
+    ("baseline + memory 10, 2x step", "reinforce", {"estimator": "baseline", "sensor_memory": 10, "step": 2.0}),
     (
         "rsm_sensor loo + memory 10",
         "rsm",
@@ -43,18 +44,38 @@ VARIANTS: list[tuple[str, str, dict[str, Any]]] = [
 ]
 
 
-def run(task: str, label: str, algo: str, overrides: dict[str, Any], seed: int) -> tuple[str, str, int, float, float]:
+def run(task: str, label: str, algo: str, overrides: dict[str, Any], seed: int) -> tuple[str, str, int, float, float, float]:
+    """Final score of the policy mean, the run's learning-curve area (mean trial score) and its seconds."""
     import torch as th
+    from stable_baselines3.common.callbacks import BaseCallback
 
-    from sb3_rsm.zoo import model_from_config
+    from sb3_rsm.zoo import learning_rate_from_config, model_from_config, zoo_entry
+
+    class TrialScores(BaseCallback):
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_end(self) -> None:
+            scores.extend(self.model.trial_buffer.scores)
 
     th.set_num_threads(1)
     start = time.perf_counter()
+    overrides = dict(overrides)
+    factor = overrides.pop("step", 1.0)  # a multiple of the entry's learning rate (a schedule keeps its shape)
+    if factor != 1.0:
+        rate = learning_rate_from_config(zoo_entry(algo, task, "fast")["learning_rate"])
+        overrides["learning_rate"] = (lambda p, rate=rate: factor * rate(p)) if callable(rate) else factor * rate
     model, n_timesteps = model_from_config(algo, task, "fast", seed=seed, verbose=0, **overrides)
-    model.learn(n_timesteps)
+    scores: list[float] = []
+    model.learn(n_timesteps, callback=TrialScores())
     score = Evaluator(task)(model.policy.mean)
     model.env.close()
-    return task, label, seed, score, time.perf_counter() - start
+    return task, label, seed, score, float(np.mean(scores)), time.perf_counter() - start
+
+
+def verdict(x: np.ndarray, base: np.ndarray) -> str:
+    p = stats.ttest_ind(x, base, equal_var=False).pvalue
+    return ("better" if x.mean() > base.mean() else "worse") if p < 0.05 else f"no difference (p={p:.2f})"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -67,25 +88,28 @@ def main(argv: list[str] | None = None) -> None:
     variants = [v for v in VARIANTS if args.variants is None or v[0] in args.variants]
     jobs = [(t, label, algo, o, s) for t in args.tasks for label, algo, o in variants for s in range(*args.seeds)]
     results: dict[tuple[str, str], list[float]] = {}
+    areas: dict[tuple[str, str], list[float]] = {}
     seconds = 0.0
     with ProcessPoolExecutor(args.workers) as pool:
-        for task, label, _, score, took in pool.map(run, *zip(*jobs, strict=True)):
+        for task, label, _, score, area, took in pool.map(run, *zip(*jobs, strict=True)):
             results.setdefault((task, label), []).append(score)
+            areas.setdefault((task, label), []).append(area)
             seconds += took
     print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
         print(f"\n### {task} ({steps_per_trial(task)} env steps per trial)\n")
-        print("| variant | final score, mean ± 95 % CI | median | vs baseline |")
-        print("|---|---|---|---|")
-        base = np.array(results[(task, "baseline")])
+        print("| variant | final score, mean ± 95 % CI | median | vs baseline | AUC (mean trial score) | vs baseline |")
+        print("|---|---|---|---|---|---|")
         for label, _, _ in variants:
-            x = np.array(results[(task, label)])
-            half = stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
-            verdict = "-"
-            if label != "baseline":
-                p = stats.ttest_ind(x, base, equal_var=False).pvalue
-                verdict = ("better" if x.mean() > base.mean() else "worse") if p < 0.05 else f"no difference (p={p:.2f})"
-            print(f"| {label} | {x.mean():.4g} ± {half:.2g} | {np.median(x):.4g} | {verdict} |")
+            cells = [label]
+            for table in (results, areas):
+                x, base = np.array(table[(task, label)]), np.array(table[(task, "baseline")])
+                half = stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
+                cells.append(f"{x.mean():.4g} ± {half:.2g}")
+                if table is results:
+                    cells.append(f"{np.median(x):.4g}")
+                cells.append(verdict(x, base) if label != "baseline" else "-")
+            print("| " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

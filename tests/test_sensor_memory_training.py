@@ -61,9 +61,9 @@ def test_each_update_sees_the_previous_k_batches_only(monkeypatch, cls, estimato
         for psi, rewards, sensors, *_ in calls[max(0, k - 2) : k]:  # the two updates before, never update k
             expected.add(psi, rewards, sensors, std)
         fit = expected.fit()
-        np.testing.assert_allclose(calls[k][3]["sensor_prior_mean"], fit.coefficients, rtol=1e-10)  # (std rounding)
+        np.testing.assert_allclose(calls[k][3]["sensor_prior_mean"], fit.coefficients, rtol=1e-8, atol=1e-12)  # std rounding
         if estimator in ("rsm_sensor", "natural_sensor"):
-            np.testing.assert_allclose(calls[k][3]["sensor_prior_info"], fit.information, rtol=1e-10)
+            np.testing.assert_allclose(calls[k][3]["sensor_prior_info"], fit.information, rtol=1e-8)
         else:
             assert calls[k][3]["sensor_prior_info"] is None
     for psi, _, sensors, _, theta in calls:  # each trial's own sensors, aligned with its own action

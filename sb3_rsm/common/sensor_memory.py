@@ -11,7 +11,8 @@ unbiased on f - S h whenever the sensors are independent of the exploration, sin
 The fit regresses the memory's scores on [one intercept per step, the whole-trial exploration in std
 units (a shared linear term that takes out score spread the exploration caused), the sensors]. Psi is
 independent of S, so neither the shared term nor a gradient that changed between steps biases h; they only
-leave noise. The sensor block's ridge is chosen by leave-one-out on the memory itself.
+leave noise. The sensor block's ridge is chosen by leave-one-out on the memory itself, with a floor
+(``MEMORY_RIDGE_GRID``). With several decisions per trial, each decision's return-to-go gets its own h_t.
 """
 
 from __future__ import annotations
@@ -26,7 +27,12 @@ from sb3_rsm.estimators import SENSOR_METHODS
 from sb3_rsm.estimators._linalg import solve_min_norm
 from sb3_rsm.estimators._prior import Prior, fit_with_prior
 
-__all__ = ["SensorMemory", "SensorModel", "options_with_memory"]
+__all__ = ["MEMORY_RIDGE_GRID", "SensorMemory", "SensorModel", "options_with_memory"]
+
+# The memory's ridge on h: at least 1 % of the sensors' mean information. Collinear features (foot forces on
+# overlapping RBFs) leave directions the memory barely saw; without a floor, leave-one-out can pick no ridge
+# and a current batch that moves along such a direction gets a correction 30x the score's spread (Quadruped2).
+MEMORY_RIDGE_GRID: tuple[float, ...] = tuple(10.0**k for k in range(-2, 5))
 
 
 @dataclass(frozen=True)
@@ -105,7 +111,7 @@ class SensorMemory:
         sensor_mask = np.zeros(m, dtype=bool)
         sensor_mask[m - d_s :] = True
         prior = Prior(np.zeros((m, m)), (("h", sensor_mask, None),))
-        coefficients, strengths = fit_with_prior(X[:, None], w[:, None], f_t[:, None], prior)
+        coefficients, strengths = fit_with_prior(X[:, None], w[:, None], f_t[:, None], prior, MEMORY_RIDGE_GRID)
         normal = (X * w[:, None]).T @ X + strengths["h"] * np.diag(sensor_mask.astype(float))
         other = ~sensor_mask
         schur = normal[np.ix_(sensor_mask, sensor_mask)] - normal[np.ix_(sensor_mask, other)] @ solve_min_norm(

@@ -70,8 +70,10 @@ def loo_error(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndar
     return error if np.isfinite(error) else float("inf")
 
 
-def fit_with_prior(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior: Prior) -> tuple[np.ndarray, dict[str, float]]:
-    """The MAP coefficients c (m,) and every block's strength, the ``"loo"`` ones chosen on ``LOO_GRID``.
+def fit_with_prior(
+    X: np.ndarray, w: np.ndarray, f: np.ndarray, prior: Prior, grid: tuple[float, ...] = LOO_GRID
+) -> tuple[np.ndarray, dict[str, float]]:
+    """The MAP coefficients c (m,) and every block's strength, the ``"loo"`` ones chosen on ``grid``.
 
     A searched block's grid is scaled by the mean diagonal of X^T W X over that block, so the grid means
     "from no prior to a prior 10^4 times as informative as the batch" whatever the units.
@@ -85,13 +87,13 @@ def fit_with_prior(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior: Prior) ->
     if searched:
         scales = [max(float(np.mean(np.diag(information)[mask])), 1e-300) for _, mask in searched]
         best, best_error = None, float("inf")
-        for factors in itertools.product(LOO_GRID, repeat=len(searched)):
+        for factors in itertools.product(grid, repeat=len(searched)):
             strengths = given | {name: s * f_k for (name, _), s, f_k in zip(searched, scales, factors, strict=True)}
             error = loo_error(X, w, f, prior.matrix(strengths))
             if error < best_error:
                 best, best_error = strengths, error
         if best is None:  # every grid point interpolates some trial: take the strongest prior
-            best = given | {name: s * LOO_GRID[-1] for (name, _), s in zip(searched, scales, strict=True)}
+            best = given | {name: s * grid[-1] for (name, _), s in zip(searched, scales, strict=True)}
         given = best
     coefficients = solve_min_norm(information + prior.matrix(given), weighted.T @ f.reshape(-1))
     return coefficients, given
