@@ -102,7 +102,11 @@ def errors_of(
             std = stds[b]
             opts = options_with_memory(memory, method, options)
             uses_sensors = method in SENSOR_METHODS or opts.get("sensor_prior_mean") is not None
-            g = estimate(method, psi, rewards, np.diag(std**-2), sensors if uses_sensors else None, **opts)
+            try:
+                g = estimate(method, psi, rewards, np.diag(std**-2), sensors if uses_sensors else None, **opts)
+            except ValueError:  # e.g. too few trials for this estimator with these options: not applicable
+                sq, cos = [np.nan], [np.nan]
+                break
             if method in NATURAL_METHODS:
                 g = g * psi.shape[1] / std**2  # natural -> plain with F = T Sigma_e^-1
             z, z_ref = std * g, std * references[b]
@@ -175,6 +179,9 @@ def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: i
     print("| configuration | MSE(baseline)/MSE | 95% CI | mean cosine |")
     print("|---|---|---|---|")
     for label, (sq, cos) in result.items():
+        if np.isnan(sq).any():
+            print(f"| {label} | n/a (the estimator does not run with these options at this n) | | |")
+            continue
         boot = base[picks].mean(axis=1) / sq[picks].mean(axis=1)
         low, high = np.percentile(boot, [2.5, 97.5])
         print(f"| {label} | {base.mean() / sq.mean():.2f} | {low:.2f}-{high:.2f} | {cos.mean():.2f} |")
