@@ -63,13 +63,16 @@ Dart1-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.0}
 
-# Step settings of rsm.yml's entry (not tuned separately for natural_sensor).
+# Step settings of rsm.yml's entry. Sensor memory of the last 10 steps (h fitted there, the current batch's
+# natural_sensor regression refines it; ridge on g by leave-one-out). benchmarks/sensor_memory.py, seeds 100-109:
+# AUC -0.061 +- 0.008 against -0.078 +- 0.008 for REINFORCE's baseline at these step settings (better, p < 0.05);
+# final -0.0246 +- 0.006 against -0.0300 +- 0.0035 (no significant difference).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   estimator: natural_sensor
-  sensor_ridge: 1.0e-09
-  sensor_penalty: 3.0e-05
+  ridge: loo
+  sensor_memory: 10
   n_trials: 12
   exploration_std: 0.02
   learning_rate: 2.0

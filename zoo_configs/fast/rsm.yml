@@ -63,12 +63,16 @@ Dart1-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.0}
 
-# Measured (10 seeds): final -0.045 (median -0.033, worst -0.12), thesis file -0.15.
+# With the sensor memory of the last 10 steps and both prior strengths by leave-one-out (benchmarks/sensor_memory.py,
+# seeds 100-109): AUC -0.063 +- 0.008 against -0.078 +- 0.008 for REINFORCE's baseline (better, p < 0.05);
+# final -0.0253 +- 0.0066 against -0.0300 +- 0.0035 (no significant difference).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   estimator: rsm_sensor
-  sensor_penalty: 1.0
+  ridge: loo
+  sensor_ridge: loo
+  sensor_memory: 10
   n_trials: 12
   exploration_std: 0.02
   learning_rate: 2.0
