@@ -29,10 +29,11 @@ from sb3_rsm.estimators._prior import Prior, fit_with_prior
 
 __all__ = ["MEMORY_RIDGE_GRID", "SensorMemory", "SensorModel", "options_with_memory"]
 
-# The memory's ridge on h: at least 1 % of the sensors' mean information. Collinear features (foot forces on
-# overlapping RBFs) leave directions the memory barely saw; without a floor, leave-one-out can pick no ridge
-# and a current batch that moves along such a direction gets a correction 30x the score's spread (Quadruped2).
-MEMORY_RIDGE_GRID: tuple[float, ...] = tuple(10.0**k for k in range(-2, 5))
+# The memory's ridge on h: at least 0.1 % of the sensors' mean information. Collinear features (foot forces on
+# overlapping RBFs) leave directions the memory barely saw; with no ridge at all, leave-one-out picked 0 on one
+# Quadruped2 batch in 45 and its correction came out 30x the score's spread (any floor from 1e-4 prevented it;
+# Dart1's variance-reduction ratio is 1.90 with no floor, 1.65 with a 1 % one).
+MEMORY_RIDGE_GRID: tuple[float, ...] = tuple(10.0**k for k in range(-3, 5))
 
 
 @dataclass(frozen=True)
