@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import time
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
@@ -20,6 +21,7 @@ import envs  # noqa: F401  (registers the tasks)
 from envs.cannon import SIGMA_E, expected_score, optimal_policy, total_noise_cov
 from sb3_rsm import RSM, NaturalPG, REINFORCE
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
+from sb3_rsm.common.policies import EpisodicPolicy
 
 INITIAL_POLICY = [35.0, 90.0]
 N_TRIALS, N_UPDATES = 5, 30
@@ -38,7 +40,7 @@ class _MeanAfterEachUpdate(BaseCallback):
         self.means: list[np.ndarray] = []
 
     def _on_rollout_start(self) -> None:
-        self.means.append(self.model.policy.mean)  # type: ignore[attr-defined]
+        self.means.append(cast(EpisodicPolicy, self.model.policy).mean)
 
     def _on_step(self) -> bool:
         return True
@@ -100,10 +102,10 @@ def main(argv: list[str] | None = None) -> None:
     print(f"Cannon1-v0: exact optimum E[d^2] = {optimum:.1f} m^2; initial policy {INITIAL_POLICY}: "
           f"{-expected_score(INITIAL_POLICY, cov):.0f} m^2")  # fmt: skip
     start = time.perf_counter()
-    curves = {}
+    curves: dict[str, np.ndarray] = {}
     for cls, estimator in ESTIMATORS:
         thetas = [run(cls, estimator, seed, str(args.out / "tb") if seed == 0 else None) for seed in range(args.seeds)]
-        curves[estimator] = -expected_score(np.array(thetas), cov)
+        curves[estimator] = -np.asarray(expected_score(np.array(thetas), cov))  # (seeds, N_UPDATES + 1)
         final = curves[estimator][:, -1]
         half_width = 1.96 * final.std(ddof=1) / np.sqrt(len(final))
         print(f"  {estimator:15s} after {N_UPDATES} steps: E[d^2] = {final.mean():8.1f} m^2 "

@@ -97,9 +97,9 @@ def test_velocity_prediction_error_encoding():
 def test_bad_encoding_arguments():
     with pytest.raises(ValueError, match="sensor_encoding must be one of"):
         QuadrupedEnv(2, sensor_encoding="gyro")
-    with pytest.raises(ValueError, match="n_rbf must be positive"):
+    with pytest.raises(ValueError, match="n_rbf must be an integer >= 1"):
         QuadrupedEnv(2, n_rbf=0)
-    with pytest.raises(ValueError, match="noise_scale must be finite and >= 0"):
+    with pytest.raises(ValueError, match="noise_scale must be a finite number >= 0"):
         QuadrupedEnv(2, noise_scale=-1.0)
     assert QuadrupedEnv(0, sensor_encoding="vpe").sensor_dim == 0  # no sensors without noise
 

@@ -33,7 +33,7 @@ _IMMUTABLE = (bool, int, float, str, bytes, type(None), np.generic)
 
 def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
     """``copy.deepcopy`` of an info dict, with fast paths for arrays and immutable scalars."""
-    out = {}
+    out: dict[str, Any] = {}
     for key, value in info.items():
         if isinstance(value, np.ndarray):
             out[key] = value.copy()

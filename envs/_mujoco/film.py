@@ -33,7 +33,8 @@ def write_frames(path: Path, frames: list[np.ndarray], fps: int = 30) -> None:
         import imageio.v2 as imageio
 
         kwargs = {"fps": fps} if path.suffix.lower() == ".mp4" else {"duration": 1000 / fps, "loop": 0}
-        imageio.mimwrite(path, frames, **kwargs)
+        # imageio's stub types the frames as an (invariant) list[ArrayLike]; a list of arrays is what it takes
+        imageio.mimwrite(path, frames, **kwargs)  # type: ignore[arg-type]
         return
     try:
         import imageio.v2 as imageio

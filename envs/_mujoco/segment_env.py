@@ -25,9 +25,10 @@ environments may be stepped on different threads (never one environment on two),
 mutable state.
 """
 
+import math
 import os
-from collections.abc import Sequence
-from typing import Any, SupportsFloat
+from collections.abc import Mapping, Sequence
+from typing import Any, Self, SupportsFloat
 
 import gymnasium as gym
 import mujoco
@@ -66,10 +67,16 @@ class _Pending:
 
     __slots__ = ("action", "rng_state", "sensordata", "states")
 
-    def __init__(self, action: np.ndarray, rng_state: dict) -> None:
+    def __init__(self, action: np.ndarray, rng_state: Mapping[str, Any]) -> None:
         self.action, self.rng_state = action, rng_state
         self.states: np.ndarray | None = None
         self.sensordata: np.ndarray | None = None
+
+    def result_for(self, action: Any) -> tuple[np.ndarray, np.ndarray] | None:
+        """The provided rollout's ``(states, sensordata)`` if it was prepared with ``action``, else ``None``."""
+        if self.states is None or self.sensordata is None or not np.array_equal(self.action, action):
+            return None
+        return self.states, self.sensordata
 
 
 class SegmentMujocoEnv(gym.Env):
@@ -122,14 +129,12 @@ class SegmentMujocoEnv(gym.Env):
     # of many environments in fewer numpy calls, provided every environment gets bit-identical results to its own
     # plan_segment / finish_segment (the equality with DummyVecEnv rests on it).
     @classmethod
-    def plan_segments(
-        cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[np.ndarray]
-    ) -> list[tuple[np.ndarray, np.ndarray]]:
+    def plan_segments(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
         """``plan_segment`` of each environment (validated actions); default: one by one."""
         return [env.plan_segment(action) for env, action in zip(envs, actions, strict=True)]
 
     @classmethod
-    def precompute_segments(cls, envs: Sequence["SegmentMujocoEnv"], states: np.ndarray, sensordata: np.ndarray) -> None:
+    def precompute_segments(cls, envs: Sequence[Self], states: np.ndarray, sensordata: np.ndarray) -> None:
         """Called after a batched rollout, before each environment's ``finish_segment``; default: nothing.
 
         Must not change anything but caches that ``finish_segment`` reads (a re-planned segment discards them).
@@ -144,8 +149,9 @@ class SegmentMujocoEnv(gym.Env):
         """The action as a float64 array of the action space's shape; ``ValueError`` if it has non-finite entries."""
         action = np.asarray(action, dtype=np.float64)
         shape = self.action_space.shape
+        assert shape is not None, "a segment environment has a Box action space"
         if action.shape != shape:
-            if action.size != np.prod(shape, dtype=int):
+            if action.size != math.prod(shape):
                 raise ValueError(f"expected an action of shape {shape}, got {action.shape}")
             action = action.reshape(shape)
         if not np.isfinite(action).all():
@@ -157,9 +163,7 @@ class SegmentMujocoEnv(gym.Env):
         return self.prepare_segments([self], [action])[0]
 
     @classmethod
-    def prepare_segments(
-        cls, envs: Sequence["SegmentMujocoEnv"], actions: Sequence[Any]
-    ) -> list[tuple[np.ndarray, np.ndarray]]:
+    def prepare_segments(cls, envs: Sequence[Self], actions: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
         """:meth:`prepare_segment` for several environments of this class, through :meth:`plan_segments`."""
         actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
         rng_states = [env.np_random.bit_generator.state for env in envs]
@@ -177,16 +181,14 @@ class SegmentMujocoEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         """Plan, simulate and read out one segment (or read out a prepared batched one)."""
         pending, self._pending = self._pending, None
-        ready = pending is not None and pending.states is not None
-        if ready and np.array_equal(pending.action, action):  # equal to the validated action it was prepared with
-            states, sensordata = pending.states, pending.sensordata
-        else:
+        # the action may equal the validated one it was prepared with as given, or only once validated
+        result = None if pending is None else pending.result_for(action)
+        if result is None:
             action = self.validate_action(action)
-            if ready and np.array_equal(pending.action, action):
-                states, sensordata = pending.states, pending.sensordata
-            else:
-                states, sensordata = self._simulate_alone(action, pending)
-        return self.finish_segment(states, sensordata)
+            result = None if pending is None else pending.result_for(action)
+            if result is None:
+                result = self._simulate_alone(action, pending)
+        return self.finish_segment(*result)
 
     def _simulate_alone(self, action: np.ndarray, pending: "_Pending | None") -> tuple[np.ndarray, np.ndarray]:
         if pending is not None:  # a wrapper changed the action: plan again from the same noise

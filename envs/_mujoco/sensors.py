@@ -128,7 +128,11 @@ class GaussianRBFs:
 
         Give the sample ``times``, or a precomputed ``basis(times)``.
         """
-        proj = np.swapaxes(curves, -1, -2) @ (self.basis(times) if basis is None else basis)
+        if basis is None:
+            if times is None:
+                raise ValueError("project() needs the sample times or a precomputed basis")
+            basis = self.basis(times)
+        proj = np.swapaxes(curves, -1, -2) @ basis
         return proj.reshape(*proj.shape[:-2], -1)
 
 

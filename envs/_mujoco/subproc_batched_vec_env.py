@@ -13,7 +13,7 @@ and seeded exactly as there, only in another process.
 
 import multiprocessing as mp
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -139,6 +139,8 @@ class SubprocBatchedVecEnv(VecEnv):
     def step_wait(self) -> VecEnvStepReturn:
         """Step the local group while the workers step theirs, then gather all results in environment order."""
         actions, self._actions = self._actions, None
+        if actions is None:
+            raise RuntimeError("step_wait() without step_async()")
         try:
             local = (*self._local.step(actions[self._groups[0]]), self._local.reset_infos)
         finally:  # always collect the workers' answers, so the pipes stay in step even if the local group failed
@@ -251,8 +253,11 @@ class SubprocBatchedVecEnv(VecEnv):
 def _concatenate_obs(parts: Sequence[VecEnvObs]) -> VecEnvObs:
     """Concatenate the groups' observations along the environment axis (arrays, dicts or tuples of arrays)."""
     first = parts[0]
+    # every group has the observation structure of the first
     if isinstance(first, dict):
-        return {key: np.concatenate([p[key] for p in parts]) for key in first}  # type: ignore[index]
+        dicts = cast(Sequence[dict[str, np.ndarray]], parts)
+        return {key: np.concatenate([p[key] for p in dicts]) for key in first}
     if isinstance(first, tuple):
-        return tuple(np.concatenate([p[k] for p in parts]) for k in range(len(first)))  # type: ignore[index]
-    return np.concatenate(parts)  # type: ignore[arg-type]
+        tuples = cast(Sequence[tuple[np.ndarray, ...]], parts)
+        return tuple(np.concatenate([p[k] for p in tuples]) for k in range(len(first)))
+    return np.concatenate(cast(Sequence[np.ndarray], parts))

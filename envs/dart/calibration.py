@@ -49,7 +49,7 @@ def trial_scores(
 
 def score_statistics(policy: np.ndarray, n_trials: int = 2000, seed: int = 0) -> list[dict[str, float | str]]:
     """Mean and standard deviation of the score, and the RMS and spread of the miss, for each of :data:`SETTINGS`."""
-    rows = []
+    rows: list[dict[str, float | str]] = []
     for label, variant, explore in SETTINGS:
         scores, misses = trial_scores(policy, variant, explore, n_trials, seed)
         rows.append(

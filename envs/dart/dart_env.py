@@ -174,7 +174,7 @@ sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``va
 import functools
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 import mujoco
 import numpy as np
@@ -391,7 +391,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         return type(self).plan_segments([self], [action])[0]
 
     @classmethod
-    def plan_segments(cls, envs: Sequence["DartEnv"], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
+    def plan_segments(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
         """:meth:`plan_segment` of several environments at once (bit-identical to one by one).
 
         Every environment draws from its own generator, in the order: multiplicative-noise normals, additive-noise
@@ -450,7 +450,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         return [(env._initial_state, controls[b]) for b, env in enumerate(envs)]
 
     @classmethod
-    def precompute_segments(cls, envs: Sequence["DartEnv"], states: np.ndarray, sensordata: np.ndarray) -> None:
+    def precompute_segments(cls, envs: Sequence[Self], states: np.ndarray, sensordata: np.ndarray) -> None:
         """Joint trajectories, raw sensor streams and sensor encodings of a batch (bit-identical to one by one)."""
         groups = cls._groups(envs)
         if len(groups) > 1:
@@ -458,6 +458,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
                 cls.precompute_segments([envs[i] for i in members], states[members], sensordata[members])
             return
         env0 = envs[0]
+        plans = [env._planned() for env in envs]
         n_steps, layout = env0.n_max, env0.layout
         # joint states at the samples 0 .. n_max (the initial state first); qpos and qvel are adjacent
         joint_states = np.empty((len(envs), n_steps + 1, 6))
@@ -471,26 +472,31 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
             bad |= np.abs(window[:, :, layout.time] - times) > 1e-6 * env0.dt + 1e-9
             bad |= (np.abs(window[:, :, layout.qvel]) > _QVEL_LIMIT).any(axis=2)
         first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), n_steps)
-        for b, env in enumerate(envs):
-            env._plan["joint_states"] = joint_states[b]
-            env._plan["diverged"] = bool(first_bad[b] < env._plan["n_steps"])
+        for b, plan in enumerate(plans):
+            plan["joint_states"] = joint_states[b]
+            plan["diverged"] = bool(first_bad[b] < plan["n_steps"])
         if not env0.noisy:
             return
         qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
-        q_sensed = qpos + np.stack([env._plan["sensor_noise"] for env in envs])
-        tau_cmd = env0.pd.commanded_torque(np.stack([env._plan["q_des"] for env in envs]), qpos, qvel)
+        q_sensed = qpos + np.stack([plan["sensor_noise"] for plan in plans])
+        tau_cmd = env0.pd.commanded_torque(np.stack([plan["q_des"] for plan in plans]), qpos, qvel)
         # each encoding uses the samples up to its release, 0 .. floor(t_release / dt)
-        last = np.array([min(int(np.floor(env._plan["release_time"] / env0.dt + 1e-9)), n_steps) for env in envs])
+        last = np.array([min(int(np.floor(plan["release_time"] / env0.dt + 1e-9)), n_steps) for plan in plans])
         features = np.zeros((len(envs), 0))
-        if env0.encoder is not None:
+        if env0.encoder is not None and env0._rbf_basis is not None:  # both exist for a sensed variant
             with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
                 features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
-        for b, env in enumerate(envs):
-            env._plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
+        for b, plan in enumerate(plans):
+            plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
 
     def discard_precomputed(self) -> None:
         """Forget the planned trial (it is re-planned)."""
         self._plan = None
+
+    def _planned(self) -> dict[str, Any]:
+        if self._plan is None:
+            raise RuntimeError("no planned trial: plan_segment() comes first")
+        return self._plan
 
     @classmethod
     def _groups(cls, envs: Sequence["DartEnv"]) -> list[list[int]]:

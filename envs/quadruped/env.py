@@ -255,6 +255,10 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
         """The slow default gait (a fresh copy is returned by :func:`~envs.quadruped.gait.default_action`)."""
 
         self._state = self.initial_state.copy()
+        # the trial's noise paths (Quadruped2/3), drawn by reset()
+        self._zeta: np.ndarray | None = None
+        self._xi: np.ndarray | None = None
+        self._angle_noise: np.ndarray | None = None
         self._reset_trial()
 
     # ------------------------------------------------------------------------------------------------------------
@@ -297,6 +301,7 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
         times = self.dt * np.arange(k0, k0 + self.segment_steps)
         q_des = desired_angles(action, times, self._joint_low, self._joint_high)
         if self.noisy:
+            assert self._zeta is not None and self._xi is not None, "reset() draws the noise paths"
             control = self.actuation.controls(q_des, self._zeta[rows], self._xi[rows])
         else:
             control = self.actuation.controls(q_des)

@@ -154,7 +154,8 @@ def regression_dynamics(n_samples: int = 3000, seed: int = 0) -> RegressionDynam
     env = QuadrupedEnv(variant=0)
     rng = np.random.default_rng(seed)
     n_trials = 20
-    actions = env.default_action + 0.1 * rng.standard_normal((n_trials, env.action_space.shape[0]))
+    default = env.default_action
+    actions = default + 0.1 * rng.standard_normal((n_trials, default.size))
     plans = []
     for action in actions:
         env.reset(seed=seed)

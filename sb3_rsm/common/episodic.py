@@ -80,7 +80,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     }
     estimators: ClassVar[tuple[str, ...]] = ()
     default_estimator: ClassVar[str] = ""
-    policy: EpisodicPolicy
+    # OnPolicyAlgorithm annotates an ActorCriticPolicy; its rollout machinery is reused with another kind of policy
+    policy: EpisodicPolicy  # type: ignore[assignment]
 
     def __init__(
         self,
@@ -318,12 +319,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     def train(self) -> None:
         """One hill-climbing step from the trials in the buffer."""
         psi, rewards, sensors = self.trial_buffer.arrays()
+        psi_cov = self.trial_buffer.psi_cov
+        assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
         options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
         uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
-        stats = estimate_with_stats(
-            self.estimator, psi, rewards, self.trial_buffer.psi_cov, sensors if uses_sensors else None, **options
-        )
+        stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
         self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
         old_theta = self.policy.mean
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)

@@ -101,7 +101,9 @@ class EpisodicPolicy(BasePolicy):
         self.log_std = nn.Parameter(th.as_tensor(np.log(std), dtype=th.float64), requires_grad=False)
         self._initial_mean = None if initial_mean is None else np.asarray(initial_mean, dtype=np.float64).tolist()
         self._exploration_std_arg = np.asarray(exploration_std, dtype=np.float64).tolist()
-        self.optimizer = self.optimizer_class(self.controller.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+        # as in SB3: type[Optimizer] does not know the subclasses' lr argument
+        params, lr = self.controller.parameters(), lr_schedule(1)
+        self.optimizer = self.optimizer_class(params, lr=lr, **self.optimizer_kwargs)  # type: ignore[call-arg]
 
     # --- construction -----------------------------------------------------------------------
 
@@ -111,9 +113,10 @@ class EpisodicPolicy(BasePolicy):
         layers: list[nn.Module] = []
         for fan_in, fan_out in itertools.pairwise(sizes):
             layers += [nn.Linear(fan_in, fan_out, bias=self.with_bias), self.activation_fn()]
-        layers.append(nn.Linear(sizes[-1], action_dim, bias=self.with_bias))
+        head = nn.Linear(sizes[-1], action_dim, bias=self.with_bias)
+        layers.append(head)
         if not self.net_arch:  # a linear controller starts at zero, as in ARS
-            nn.init.zeros_(layers[-1].weight)
+            nn.init.zeros_(head.weight)
         return nn.Sequential(nn.Flatten(), *layers)
 
     def _default_plan(self) -> np.ndarray:

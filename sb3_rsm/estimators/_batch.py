@@ -8,6 +8,7 @@ what the caller passed in.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Any
@@ -29,7 +30,7 @@ _MAY_BE_LOO = frozenset({"ridge", "sensor_ridge"})
 _ARRAY_OPTIONS = frozenset({"sensor_prior_mean", "sensor_prior_info"})
 
 
-def parse_options(options: dict[str, object]) -> dict[str, Any]:
+def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
     """Return the full option set; unknown, negative or non-finite options are a ``ValueError``.
 
     ``ridge`` and ``sensor_ridge`` may also be ``"loo"``; the prior mean and information of the sensor

@@ -236,6 +236,8 @@ def partly_learned_policy(family: str, initial: np.ndarray, total_cov: np.ndarra
     if family == "cannon":
         from envs.cannon import optimal_policy
 
+        if total_cov is None:
+            raise ValueError("partly_learned_policy: the cannon's optimum needs total_cov")
         good = optimal_policy(total_cov).policy
     elif family == "dart":
         from envs.dart import GOOD_KNOTS

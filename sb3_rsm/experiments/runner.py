@@ -19,12 +19,15 @@ import re
 import time
 import warnings
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from sb3_rsm.experiments.configs import ResolvedConfig, resolve
 from sb3_rsm.experiments.registry import Cell, Profile
+
+if TYPE_CHECKING:
+    from sb3_rsm.common.episodic import EpisodicPolicyGradient
 
 __all__ = ["CellPlan", "HillClimbingJob", "make_env", "plan_cell", "run_hill_climbing"]
 
@@ -107,11 +110,12 @@ class _Recorder:
                 self.scores: list[float] = []
 
             def _on_rollout_start(self) -> None:
-                self.thetas.append(self.model.policy.mean.tolist())  # type: ignore[attr-defined]
-                self.stds.append(self.model.policy.exploration_std.tolist())  # type: ignore[attr-defined]
+                policy = cast("EpisodicPolicyGradient", self.model).policy
+                self.thetas.append(policy.mean.tolist())
+                self.stds.append(policy.exploration_std.tolist())
 
             def _on_rollout_end(self) -> None:
-                self.scores.append(float(np.mean(self.model.trial_buffer.scores)))  # type: ignore[attr-defined]
+                self.scores.append(float(np.mean(cast("EpisodicPolicyGradient", self.model).trial_buffer.scores)))
 
             def _on_step(self) -> bool:
                 return True

@@ -33,12 +33,15 @@ import runpy
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from stable_baselines3.common.utils import LinearSchedule
 
 from envs import TASK_IDS
 from sb3_rsm import ALGOS
+
+if TYPE_CHECKING:
+    from rl_zoo3.exp_manager import ExperimentManager
 
 __all__ = [
     "CONFIG_DIR",
@@ -187,10 +190,11 @@ def register() -> None:
     for key in ALGOS:
         rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER.setdefault(key, _sample_episodic_params)
         rl_zoo3.hyperparams_opt.HYPERPARAMS_CONVERTER.setdefault(key, _convert_episodic_params)
-    rl_zoo3.train.ExperimentManager = _experiment_manager_class()  # train() looks the class up by name
+    # train() looks the class up by name; mypy does not allow assigning to a class, which is the point here
+    rl_zoo3.train.ExperimentManager = _experiment_manager_class()  # type: ignore[misc]
 
 
-def _experiment_manager_class() -> type:
+def _experiment_manager_class() -> type[ExperimentManager]:
     from rl_zoo3.exp_manager import ExperimentManager
 
     class EpisodicExperimentManager(ExperimentManager):
@@ -215,8 +219,8 @@ def _sample_episodic_params(trial: Any, n_actions: int, n_envs: int, additional_
     return _convert_episodic_params({"learning_rate": learning_rate, "lr_schedule": schedule})
 
 
-def _convert_episodic_params(params: dict[str, Any]) -> dict[str, Any]:
-    params = dict(params)
+def _convert_episodic_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
+    params = dict(sampled_params)
     if params.pop("lr_schedule", "constant") == "linear":
         params["learning_rate"] = LinearSchedule(params["learning_rate"], 0.0, 1.0)
     return params
@@ -277,7 +281,7 @@ def _argument_error(script: str, args: Sequence[str]) -> str | None:
     return None
 
 
-def _script(name: str) -> Callable[[], None]:
+def _script(name: str) -> Callable[[], object]:
     if name == "train":
         from rl_zoo3.train import train
 
