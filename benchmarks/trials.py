@@ -20,12 +20,12 @@ other tenants of a shared machine slow whole rounds; the speed-ups need two idle
 For each quadruped variant it measures the wall time per 3-s trial of the environment against raw ``mj_step``
 replaying the same controls (target <= 30 ms per trial and ratio <= 1.3), and the batched VecEnv's time per
 trial on 1 and 2 threads and 2 processes (``envs.quadruped.timing``).
-Usage: ``python benchmarks/trials.py [--reps N] [--skip-quadruped] [--skip-dart]``.
+Usage: ``python benchmarks/trials.py [--reps N] [--skip-quadruped] [--skip-dart] [--tasks ID ...]``.
 """
 
 import argparse
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import mujoco
 import numpy as np
@@ -36,6 +36,8 @@ from envs._mujoco import BatchedRolloutVecEnv, BatchRollout, SubprocBatchedVecEn
 from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 
 N_TRIALS = 12
+DART_TASKS = ("Dart0-v0", "Dart1-v0", "Dart2-v0")
+QUADRUPED_TASKS = tuple(f"Quadruped{v}-v0" for v in range(4))
 
 
 def interleaved_times(fns: dict[str, Callable[[], object]], reps: int) -> dict[str, np.ndarray]:
@@ -112,20 +114,24 @@ def main() -> None:
     parser.add_argument("--reps", type=int, default=100, help="interleaved repetitions per measurement")
     parser.add_argument("--skip-quadruped", action="store_true", help="only the dart tasks")
     parser.add_argument("--skip-dart", action="store_true", help="only the quadruped tasks")
+    parser.add_argument("--tasks", nargs="+", choices=DART_TASKS + QUADRUPED_TASKS, help="only these tasks (default: all)")
     args = parser.parse_args()
-    if not args.skip_dart:
-        benchmark_dart(args.reps)
-    if not args.skip_quadruped:
-        benchmark_quadruped(max(5, args.reps // 10))
+    tasks = args.tasks or DART_TASKS + QUADRUPED_TASKS
+    dart = [t for t in DART_TASKS if t in tasks]
+    quadruped = [QUADRUPED_TASKS.index(t) for t in QUADRUPED_TASKS if t in tasks]
+    if dart and not args.skip_dart:
+        benchmark_dart(args.reps, dart)
+    if quadruped and not args.skip_quadruped:
+        benchmark_quadruped(max(5, args.reps // 10), quadruped)
 
 
-def benchmark_dart(reps: int) -> None:
+def benchmark_dart(reps: int, env_ids: Sequence[str] = DART_TASKS) -> None:
     print(f"Dart: {N_TRIALS} trials per batch, {reps} interleaved rounds; times in ms (best round)")
     print(
         f"{'task':<10}{'steps':>7}{'mj_step':>9}{'rollout':>9}{'batched':>9}{'ratio':>7}{'dummy':>8}"
         f"{'2 threads':>11}{'speed-up':>15}{'2 processes':>13}{'speed-up':>15}{'rollout 2t':>12}{'speed-up':>15}"
     )
-    for env_id in ("Dart0-v0", "Dart1-v0", "Dart2-v0"):
+    for env_id in env_ids:
         r = benchmark_variant(env_id, reps)
         ms = {k: 1e3 * v.min() for k, v in r.items() if k != "steps"}
         ups = {
@@ -147,7 +153,7 @@ def benchmark_dart(reps: int) -> None:
     )
 
 
-def benchmark_quadruped(reps: int, n_envs: int = 8) -> None:
+def benchmark_quadruped(reps: int, variants: Sequence[int] = range(4), n_envs: int = 8) -> None:
     from envs.quadruped.timing import batched_trials, time_trials
 
     print(f"\nQuadruped: ms per 3-s trial ({n_envs} sub-environments, {reps} interleaved rounds, best round)")
@@ -156,7 +162,7 @@ def benchmark_quadruped(reps: int, n_envs: int = 8) -> None:
         f"{'2t, 2 chunks':>14}{'speed-up':>15}{'2 processes':>13}{'speed-up':>15}"
     )
     configs = {**VEC_ENVS, "batched_2t2c": (BatchedRolloutVecEnv, {"nthread": 2, "chunks_per_thread": 2})}
-    for variant in range(4):
+    for variant in variants:
         single = min((time_trials(variant, 16) for _ in range(3)), key=lambda t: t["env_ms"])
         runs = {name: batched_trials(variant, n_envs, cls, **kw) for name, (cls, kw) in configs.items()}
         times = interleaved_times({name: run for name, (run, _) in runs.items()}, reps)

@@ -1,0 +1,122 @@
+"""Smoke tests: the README's commands, the benchmarks and the film scripts run end to end on tiny inputs.
+
+Each runs in a subprocess (as a user would start it) from the repository root, with this checkout first on
+``PYTHONPATH`` (the venv may have another checkout installed), and must exit 0 and print its key line.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TIMEOUT = 300  # seconds; a few at most on an idle core, but the CI machine is shared
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    env.setdefault("MUJOCO_GL", "egl")
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def _run(*args: str | Path) -> str:
+    """Run ``python args...`` from the repository root; return its stdout after checking the exit code."""
+    result = subprocess.run(
+        [sys.executable, *map(str, args)], cwd=ROOT, env=_env(), capture_output=True, text=True, timeout=TIMEOUT
+    )
+    assert result.returncode == 0, f"exit code {result.returncode}\nstdout:\n{result.stdout}\nstderr:\n{result.stderr}"
+    return result.stdout
+
+
+@functools.cache
+def _rendering_unavailable() -> str | None:
+    """Why MuJoCo cannot render offscreen here (``None`` if it can)."""
+    code = "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 8, 8).close()"
+    result = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True, timeout=60)
+    if result.returncode == 0:
+        return None
+    lines = result.stderr.strip().splitlines()
+    return lines[-1] if lines else f"exit code {result.returncode}"
+
+
+def _is_png(path: Path) -> bool:
+    return path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_quickstart_writes_tensorboard_logs_and_the_plot(tmp_path):
+    out = _run("-m", "sb3_rsm.quickstart", "--seeds", "2", "--out", tmp_path)
+    assert "Cannon1-v0: exact optimum E[d^2] =" in out
+    for estimator in ("baseline", "rsm", "natural_rsm", "natural_sensor"):
+        assert f"  {estimator} " in out
+        assert list((tmp_path / "tb" / f"{estimator}_1").glob("events.out.tfevents.*")), estimator
+    assert f"wrote {tmp_path / 'learning_curves.png'} and TensorBoard logs in {tmp_path / 'tb'}" in out
+    assert _is_png(tmp_path / "learning_curves.png")
+
+
+def test_estimators_demo():
+    out = _run("-m", "sb3_rsm.estimators.demo", "--runs", "50")
+    assert "12 trials per batch, 50 batches, seed 0" in out
+    assert "natural_sensor: tr Cov (MC) =" in out
+    for method in ("reinforce", "baseline", "rsm", "natural_rsm", "rsm_sensor"):
+        assert f"\n{method} " in out
+
+
+def test_benchmark_estimators():
+    out = _run("benchmarks/estimators.py", "--repeat", "1")
+    assert "median of 1 repeats" in out
+    assert "methods under 1000 us per call at (20, 10, 24, 8)" in out
+
+
+def test_benchmark_step_rules():
+    out = _run("benchmarks/step_rules.py", "--seeds", "1")
+    assert "5 trials x 30 steps, 1 seeds" in out
+    for estimator in ("baseline", "rsm"):
+        assert f"{estimator:8s} best plain / best adaptive excess:" in out
+
+
+def test_benchmark_trials():
+    out = _run("benchmarks/trials.py", "--reps", "1", "--tasks", "Dart0-v0", "Quadruped0-v0")
+    assert "Dart: 12 trials per batch, 1 interleaved rounds" in out
+    assert "\nDart0-v0 " in out and "\nQuadruped0-v0 " in out
+    assert "Dart1-v0" not in out and "Quadruped1-v0" not in out
+
+
+def test_benchmark_gradient_quality():
+    out = _run("benchmarks/gradient_quality.py", "--tasks", "Cannon1-v0", "--batches", "2", "--policies", "initial")
+    assert "### Cannon1-v0, initial policy" in out
+    assert "| baseline | 1.00 |" in out  # the reference row against itself
+
+
+def test_benchmark_sensor_memory():
+    out = _run(
+        "benchmarks/sensor_memory.py",
+        *("--tasks", "Cannon1-v0", "--seeds", "100", "102", "--workers", "1"),
+        *("--variants", "baseline", "baseline + memory 10"),
+    )
+    assert "seeds 100-101;" in out
+    assert "### Cannon1-v0" in out
+    assert "\n| baseline + memory 10 | " in out
+
+
+@pytest.mark.parametrize(
+    ("script", "args", "line"),
+    [
+        ("film_dart.py", ("--arm-frames", "2", "--flight-frames", "1"), "3 frames of Dart0, good policy"),
+        ("film_quadruped.py", ("--frames", "2"), "2 frames of Quadruped0, default gait"),
+    ],
+)
+def test_film_script(tmp_path, script, args, line):
+    why = _rendering_unavailable()
+    if why is not None:
+        pytest.skip(f"MuJoCo cannot render offscreen here: {why}")
+    path = tmp_path / "strip.png"
+    out = _run(f"scripts/{script}", path, *args, "--width", "64", "--height", "48")
+    assert f"{path}: {line}" in out
+    assert _is_png(path)
