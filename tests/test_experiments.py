@@ -5,12 +5,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import re
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from sb3_rsm.experiments.backends import run_jobs
+from sb3_rsm.experiments.claims import claims_for
 from sb3_rsm.experiments.cli import main
 from sb3_rsm.experiments.pipeline import reproduce
 from sb3_rsm.experiments import sweep
@@ -43,6 +46,11 @@ def test_tiny_profile_end_to_end(tmp_path):
     assert "eq. 3.3 closely approximates it" in report
     assert "## Gradient quality" in report and "| cannon1, 2 Sigma_u | initial |" in report
     assert "Projected cost of the **full** profile" in report
+    summary = report.split("## Summary of verdicts", 1)[1].split("\n## ", 1)[0]
+    marks = ("holds", "**does not hold**", "_inconclusive at this run count_")
+    for claim in claims_for({"4.3", "5.3"}):  # every claim is judged, whatever the tiny runs say
+        row = next(r for r in summary.splitlines() if f"| {claim.text} |" in r)
+        assert row.rsplit(" | ", 1)[1].startswith(marks), row
     runs = list(tmp_path.glob("runs/*/run_*.json"))
     plan, jobs = _cannon_jobs(("4.3", "5.3"))
     assert len(runs) == len(jobs) and len(plan.cells) == 19  # 4 + 16, less the cannon1 baseline 4.3 and 5.3 share
@@ -233,3 +241,90 @@ def test_report_shows_skipped_updates_and_nonfinite_estimates(tmp_path):
     assert gradient["nonfinite"] == dict.fromkeys(json.loads(gradient_job.estimators), 0)
     assert _nonfinite_line([gradient]) == "Non-finite estimates: none."
     assert _nonfinite_line([{**gradient, "nonfinite": {"rsm": 3}}]).endswith(f"rsm: 3 of {gradient['n_batches']}.")
+
+
+# --- verdicts of the thesis's own claims, --report-only and --list on synthetic results ----------------------------
+
+_FIG43 = (
+    "The RSM gradient estimator outperforms the baseline on cannon0",
+    "The RSM gradient estimator outperforms the baseline on cannon1",
+    "The cannon1 improvement is relatively poor",
+)
+
+
+def _write_synthetic_4_3(out: Path, gains: dict[tuple[str, str], float], noise: float) -> int:
+    """Tiny-profile run files of figure 4.3 whose exact values V(theta) rise linearly by ``500 * gain`` (the baseline's
+    gain is 1); each run of each cell is shifted by its own N(0, (500 noise)^2). The effect of rsm over the baseline
+    is then (gain - 1) / 2 (the AUC of a linear curve is its midpoint). Returns the number of files written."""
+    plan = plan_sweep(experiments_for(["4.3"]), TINY, gradient=False, unavailable={})
+    store = ResultStore(out)
+    rng = np.random.default_rng(0)
+    written = 0
+    for cell, cell_plan in plan.cells.items():
+        gain = gains.get((cell.task.label, cell.estimator), 1.0)
+        for run in range(plan.runs(cell)):
+            job = cell_plan.job(run)
+            values = -1000.0 + 500.0 * gain * np.linspace(0.0, 1.0, job.n_updates + 1) + 500.0 * noise * rng.normal()
+            data = {"seed": job.seed, "scores": values[1:].tolist(), "values": values.tolist(), "thetas": []}
+            store.save(job, {**data, "seconds": 0.1, "skipped_updates": 0})
+            written += 1
+    return written
+
+
+@pytest.mark.parametrize(
+    ("gains", "noise", "verdicts"),
+    [
+        # effects +0.3 on cannon0 and +0.1 on cannon1, as the thesis says
+        ({("cannon0", "rsm"): 1.6, ("cannon1", "rsm"): 1.2}, 0.005, ("holds", "holds", "holds")),
+        # RSM loses on cannon0 and gains most on cannon1
+        ({("cannon0", "rsm"): 0.8, ("cannon1", "rsm"): 1.6}, 0.005, ("does not hold", "holds", "does not hold")),
+        # the same effects as the first case buried in run-to-run noise (3 runs per curve)
+        ({("cannon0", "rsm"): 1.6, ("cannon1", "rsm"): 1.2}, 5.0, ("inconclusive",) * 3),
+    ],
+    ids=["as in the thesis", "reversed", "too noisy"],
+)
+def test_report_only_judges_the_thesis_claims(tmp_path, capsys, gains, noise, verdicts):
+    """``--report-only`` runs nothing and judges the real claims of figure 4.3 on planted results: the verdicts reach
+    the command's output, the report's summary and the figure's claim table."""
+    written = _write_synthetic_4_3(tmp_path, gains, noise)
+    main(["--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path), "--report-only", "--no-gradient", "--no-progress"])
+    assert len(list(tmp_path.glob("runs/*/run_*.json"))) == written == 12  # nothing ran
+    sweeps = read_json(tmp_path / "sweeps.json")
+    assert sweeps[-1]["backend"] == "report only" and sweeps[-1]["jobs_run"] == 0
+    printed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("   4.3  ")]
+    assert len(printed) == 3
+    marks = {"holds": "holds", "does not hold": "**does not hold**", "inconclusive": "_inconclusive at this run count_"}
+    report = (tmp_path / "report.md").read_text()
+    summary = report.split("## Summary of verdicts", 1)[1].split("\n## ", 1)[0]
+    for text, line, verdict in zip(_FIG43, printed, verdicts, strict=True):
+        assert text in line
+        assert line.split("  ")[-1].split(" (")[0] == verdict, line
+        row = next(r for r in summary.splitlines() if text in r)
+        assert row.rsplit(" | ", 1)[1].split(" (")[0].rstrip(" |") == marks[verdict], row
+    if noise < 0.1:  # the planted effects, measured (the noise adds an SE of 0.004 to each)
+        section = report.split("## Figure 4.3", 1)[1]
+        for task in ("cannon0", "cannon1"):
+            found = re.search(rf"rsm better than baseline on {task}: effect ([-+.0-9]+) \[", section)
+            assert found and float(found[1]) == pytest.approx((gains[(task, "rsm")] - 1.0) / 2.0, abs=0.02)
+
+
+def test_list_prints_the_plan_and_what_is_done_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    written = _write_synthetic_4_3(tmp_path, {}, 0.005)
+    next(tmp_path.glob("runs/cannon0__baseline__*/run_00000.json")).unlink()
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    main(["--list", "--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path), "--no-gradient"])
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0] for line in out[:3]] == [f"profile {name}" for name in PROFILES]
+    assert out[0] == f"profile tiny: {TINY.description}; runs {TINY.runs}"
+    assert "figure 4.3: Baseline vs RSM gradient estimators on cannon0 and cannon1" in out
+    assert f"tiny: 4 curves, 12 jobs, {written - 1} already in {tmp_path}" in out  # 2 tasks x 2 estimators x 3 runs
+    assert not any(line.startswith("not run:") for line in out)
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before  # no report, no sweeps.json
+    # the gradient study adds 2 policies x 2 tasks; an unavailable task drops its jobs and is listed with the reason
+    main(["--list", "--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path)])
+    assert f"tiny: 4 curves, 16 jobs, {written - 1} already in {tmp_path}" in capsys.readouterr().out.splitlines()
+    monkeypatch.setattr(sweep, "check_available", lambda tasks: {"Cannon1-v0": "ImportError: test"})
+    main(["--list", "--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path)])
+    out = capsys.readouterr().out.splitlines()
+    assert f"tiny: 2 curves, 8 jobs, 5 already in {tmp_path}" in out and "not run: Cannon1-v0: ImportError: test" in out
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
