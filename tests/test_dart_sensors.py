@@ -46,8 +46,13 @@ def test_encoding_is_uncorrelated_with_exploration(variant: int) -> None:
     chance = 9 / (N_TRIALS - 1)
     print(f"\nDart{variant}: R^2(feature | Psi) per feature {np.round(r2, 3)} (chance {chance:.3f})")
     print(f"Dart{variant}: max |corr(feature, Psi_i)| {np.abs(corr).max():.3f}")
-    assert r2.max() < 0.12 and r2.mean() < 2.5 * chance
-    assert np.abs(corr).max() < 0.3
+    # Seed sweep (seeds 10, 20, ..., 100): max R^2 0.048 +- 0.013 (Dart1, at most 0.065) and 0.035 +- 0.006 (Dart2),
+    # mean R^2 0.032 +- 0.009 and 0.026 +- 0.004 (chance 0.030), max |corr| 0.151 +- 0.016 and 0.133 +- 0.020 (at most
+    # 0.174). The limits are the sweep's mean plus about 4 standard deviations (3 for the mean R^2: twice chance); for
+    # independent Gaussian features they are also about the 99.9 % quantiles of chance (max R^2 of 9 features 0.108,
+    # max |corr| of 81 pairs 0.25).
+    assert r2.max() < 0.10 and r2.mean() < 2 * chance
+    assert np.abs(corr).max() < 0.22
 
 
 @pytest.mark.parametrize("variant", [1, 2])

@@ -88,12 +88,20 @@ def test_rsm_beats_the_baseline_estimator_on_cannon0():
 
 @pytest.mark.parametrize(("cls", "estimator"), [(RSM, "rsm"), (NaturalPG, "natural_rsm")])
 def test_time_variant_estimators_learn_a_multi_decision_task(cls, estimator):
-    """Three decisions per trial, each drawn afresh; the best single plan is the mean target [2, 4]."""
-    env = DummyVecEnv([lambda: TargetChainEnv(n_decisions=3, noise_std=0.5)] * 2)
-    model = cls("ConstantPolicy", env, estimator=estimator, n_trials=6, resample="step", exploration_std=0.3,
-                learning_rate=lambda p: 1.0 * p, seed=0)  # fmt: skip
-    model.learn(3 * 6 * 40)
-    np.testing.assert_allclose(model.policy.mean, [2.0, 4.0], atol=0.3)
+    """Three decisions per trial, each drawn afresh; the best single plan is the mean target [2, 4], 4.47 from the start.
+
+    A seed sweep (0-15) put the final plan at a distance of 0.22 +- 0.14 (rsm) and 0.20 +- 0.12 (natural_rsm) from
+    it, at most 0.45: the limits are the mean distance over seeds 0-7 (SE 0.05) below 0.37 and every run below 0.75.
+    """
+    distances = []
+    for seed in range(8):
+        env = DummyVecEnv([lambda: TargetChainEnv(n_decisions=3, noise_std=0.5)] * 2)
+        model = cls("ConstantPolicy", env, estimator=estimator, n_trials=6, resample="step", exploration_std=0.3,
+                    learning_rate=lambda p: 1.0 * p, seed=seed)  # fmt: skip
+        model.learn(3 * 6 * 40)
+        distances.append(np.linalg.norm(model.policy.mean - [2.0, 4.0]))
+    print(f"\n{estimator}: distance to the best plan per seed {np.round(distances, 3)}")
+    assert np.mean(distances) < 0.37 and max(distances) < 0.75, distances
 
 
 def test_linear_policy_improves_swimmer():

@@ -85,10 +85,13 @@ def test_velocity_prediction_error_encoding():
     s_noisy = trials(vpe, [policy] * 4, range(4))[1]
     s_quiet = trials(quiet, [policy], [0])[1]
     assert np.isfinite(s_noisy).all() and s_noisy.shape == (4, 16)
-    # Actuator noise moves the errors away from the noise-free trial's (contacts and regression error only).
+    # Actuator noise moves the errors away from the noise-free trial's (contacts and regression error only), which
+    # does not depend on the seed. Seed sweep (8 sets of 4 trials, seeds 0-31): the mean move is 307 +- 29 (at least
+    # 276) against a noise-free mean |e| of 107; the limit is that mean less 4 standard deviations.
+    np.testing.assert_array_equal(trials(quiet, [policy], [7])[1], s_quiet)
     spread = np.abs(s_noisy - s_quiet).mean()
     print(f"\nvelocity prediction errors: noise-free mean |e| {np.abs(s_quiet).mean():.1f}, noise moves them by {spread:.1f}")
-    assert spread > 0.0
+    assert spread > 190.0
     _, info = feet_vpe.reset(seed=0)
     _, _, _, _, info = feet_vpe.step(policy)
     assert info["sensors"].shape == (40,) and np.isfinite(info["sensors"]).all()
