@@ -9,6 +9,7 @@ from pathlib import Path
 
 from sb3_rsm.experiments.backends import BACKENDS
 from sb3_rsm.experiments.registry import EXPERIMENTS, PROFILES, experiments_for
+from sb3_rsm.experiments.sweep import STEP_RULE_CHOICES, step_rules
 
 __all__ = ["DEFAULT_OUT", "main", "parser"]
 
@@ -23,6 +24,7 @@ examples:
   python -m sb3_rsm.experiments --backend ray --address auto --profile full --out /data/thesis
   python -m sb3_rsm.experiments --report-only --out /data/thesis                  # re-aggregate what is on disk
   python -m sb3_rsm.experiments --list
+  python -m sb3_rsm.experiments --profile quick --step-rule both --out /tmp/thesis   # verdicts under both step rules
 
 figures: """ + ", ".join(f"{k} ({v.caption})" for k, v in EXPERIMENTS.items())
 
@@ -45,24 +47,53 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--report-only", action="store_true", help="do not run anything; aggregate what is on disk")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list", action="store_true", help="list the figures, profiles and the planned work, then exit")
+    p.add_argument(
+        "--step-rule",
+        choices=STEP_RULE_CHOICES,
+        default="normalized",
+        help="normalized: the thesis profile's fixed-length steps (zoo_configs/, default); sgd: plain steps theta += lr g "
+        "(zoo_configs/plain/: report_sgd.md, figN_M_sgd.png); both: both, the verdicts side by side",
+    )
     return p
 
 
 def _list(args: argparse.Namespace) -> None:
+    from sb3_rsm.experiments.pipeline import projected_cost
     from sb3_rsm.experiments.storage import ResultStore
     from sb3_rsm.experiments.sweep import plan_sweep
 
     for name, profile in PROFILES.items():
         print(f"profile {name}: {profile.description}; runs {profile.runs}")
-    plan = plan_sweep(args.experiments, PROFILES[args.profile], seed=args.seed, gradient=not args.no_gradient)
+    experiments = args.experiments
     store = ResultStore(args.out)
-    for experiment in plan.experiments:
+    for experiment in experiments:
         print(f"figure {experiment.figure}: {experiment.caption}")
-    jobs = plan.all_jobs()
-    done = sum(store.is_done(j) for j in jobs)
-    print(f"{args.profile}: {len(plan.cells)} curves, {len(jobs)} jobs, {done} already in {args.out}")
-    for key, why in plan.not_run.items():
-        print(f"not run: {key}: {why}")
+    unavailable = None
+    gradient_keys: set[str] = set()
+    for rule in step_rules(args.step_rule):
+        plan = plan_sweep(
+            experiments, PROFILES[args.profile], seed=args.seed, gradient=not args.no_gradient, unavailable=unavailable,
+            step_rule=rule,
+        )  # fmt: skip
+        unavailable = plan.unavailable
+        jobs = [j for j in plan.all_jobs() if j.key not in gradient_keys]  # the rules share the gradient jobs
+        gradient_keys |= {j.key for j in plan.gradient_jobs}
+        done = sum(store.is_done(j) for j in jobs)
+        print(f"{args.profile}, {rule} step: {len(plan.cells)} curves, {len(jobs)} jobs, {done} already in {args.out}")
+        for key, why in plan.not_run.items():
+            print(f"not run: {key}: {why}")
+    costs = projected_cost(
+        experiments, PROFILES[args.profile], args.out, seed=args.seed, gradient=not args.no_gradient,
+        step_rule=args.step_rule, unavailable=unavailable,
+    )  # fmt: skip
+    total = sum(c.total_cpu_seconds for c in costs.values())
+    remaining = sum(c.remaining_cpu_seconds for c in costs.values())
+    unmeasured = sum(len(c.unmeasured) for c in costs.values())
+    print(
+        f"{args.profile} projected from the runs in {args.out}: {total / 3600:.2f} CPU-h "
+        f"(~{total / max(args.workers, 1) / 3600:.2f} h on {args.workers} workers), remaining {remaining / 3600:.2f} CPU-h"
+        + (f"; {unmeasured} curves without a measured run not counted" if unmeasured else "")
+    )
 
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -103,9 +134,21 @@ def _run(args: argparse.Namespace) -> None:
         gradient=not args.no_gradient,
         run=not args.report_only,
         progress=not args.no_progress,
+        step_rule=args.step_rule,
     )
-    width = max((len(r.claim.text) for r in outcome.claims), default=0)
-    for result in outcome.claims:
-        print(f"  {result.claim.figure:>4}  {result.claim.text[:90]:<{min(width, 90)}}  {result.verdict}")
+    width = min(max((len(r.claim.text) for r in outcome.claims), default=0), 90)
+    if len(outcome.rules) > 1:
+        from sb3_rsm.experiments.verdicts import rule_dependence
+
+        columns = {rule: r.claims for rule, r in outcome.rules.items()}
+        print(f"  {'':>4}  {'':<{width}}  " + "  ".join(f"{rule:<26}" for rule in columns) + "  depends on the rule")
+        for i, result in enumerate(outcome.claims):
+            verdicts = {rule: claims[i].verdict for rule, claims in columns.items()}
+            cells = "  ".join(f"{str(v)[:26]:<26}" for v in verdicts.values())
+            depends = rule_dependence({rule: v.verdict for rule, v in verdicts.items()})
+            print(f"  {result.claim.figure:>4}  {result.claim.text[:90]:<{width}}  {cells}  {depends}")
+    else:
+        for result in outcome.claims:
+            print(f"  {result.claim.figure:>4}  {result.claim.text[:90]:<{width}}  {result.verdict}")
     if outcome.summary.failed:
         raise SystemExit(f"{len(outcome.summary.failed)} jobs failed twice; see {outcome.report}")

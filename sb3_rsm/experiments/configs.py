@@ -7,6 +7,12 @@ task, and overrides what the figure's protocol fixes: ``estimator``, ``n_trials`
 steps x env steps per trial), ``resample`` and the policy (``ConstantPolicy``: the action is the trial's open-loop
 plan).
 
+Step rules: ``normalized`` (the default) reads the thesis profile ``zoo_configs/<algo>.yml``, whose steps have a
+fixed length in exploration stds; ``sgd`` reads the plain profile ``zoo_configs/plain/<algo>.yml``, the same
+entries with ``step_rule: sgd`` (theta += lr g) and rates tuned per estimator and task
+(``benchmarks/tune_plain_step.py``). A file may map ``learning_rate_per_estimator: {env id: {estimator: rate}}``
+at its top level (rl-zoo3 reads only env-id keys): the rate of an estimator other than the entry's own.
+
 Nothing falls back to a default: a missing file, entry or required key (``learning_rate``, ``exploration_std``,
 ``policy_kwargs.initial_mean``) is an error naming it, which the sweep reports as the cell's reason not to run.
 The natural sensor estimator needs n >= d + 1 + d_s trials without priors (dart: 19-20 > 12, quadruped2:
@@ -28,7 +34,19 @@ from sb3_rsm import ALGOS
 from sb3_rsm.experiments.registry import Cell
 from sb3_rsm.zoo import CONFIG_DIR, learning_rate_from_config, load_config  # CONFIG_DIR: zoo_configs/<algo>.yml
 
-__all__ = ["CONFIG_DIR", "ResolvedConfig", "algo_for", "resolve"]
+__all__ = ["CONFIG_DIR", "OVERRIDES_KEY", "STEP_RULES", "ResolvedConfig", "algo_for", "config_dir_for", "resolve"]
+
+#: the experiments' step rules and the config folder of each
+STEP_RULES: dict[str, Path] = {"normalized": CONFIG_DIR, "sgd": CONFIG_DIR / "plain"}
+#: top-level key of a config file: per env id, the learning rate of each estimator (overrides the entry's)
+OVERRIDES_KEY = "learning_rate_per_estimator"
+
+
+def config_dir_for(step_rule: str) -> Path:
+    """The config folder of ``step_rule`` (a key of :data:`STEP_RULES`)."""
+    if step_rule not in STEP_RULES:
+        raise ValueError(f"step_rule must be one of {tuple(STEP_RULES)}, got {step_rule!r}")
+    return STEP_RULES[step_rule]
 
 
 # rl-zoo3 keys that are not constructor arguments, or that the protocol fixes
@@ -83,12 +101,17 @@ def algo_for(estimator: str) -> str:
     raise ValueError(f"no algorithm in sb3_rsm.ALGOS offers estimator {estimator!r}")
 
 
-def _zoo_entry(algo: str, env_id: str, config_dir: Path) -> tuple[dict[str, Any], str]:
+def _zoo_entry(algo: str, env_id: str, config_dir: Path, estimator: str) -> tuple[dict[str, Any], str]:
     path = Path(config_dir) / f"{algo}.yml"
     data = load_config(path)  # FileNotFoundError naming the file
     if env_id not in data:
         raise KeyError(f"no {env_id} entry in {path}")
-    return dict(data[env_id] or {}), f"{path.parent.name}/{path.name}[{env_id}]"
+    entry = dict(data[env_id] or {})
+    rates = (data.get(OVERRIDES_KEY) or {}).get(env_id) or {}
+    if estimator in rates:  # this estimator's own rate (the plain profile tunes one per estimator)
+        entry["learning_rate"] = rates[estimator]
+        return entry, f"{path.parent.name}/{path.name}[{env_id}, {estimator}]"
+    return entry, f"{path.parent.name}/{path.name}[{env_id}]"
 
 
 def _jsonable(value: Any) -> Any:
@@ -124,7 +147,7 @@ def resolve(cell: Cell, config_dir: Path | None = None) -> ResolvedConfig:
     """
     config_dir = CONFIG_DIR if config_dir is None else config_dir
     algo = algo_for(cell.estimator)
-    entry, source = _zoo_entry(algo, cell.task.env_id, config_dir)
+    entry, source = _zoo_entry(algo, cell.task.env_id, config_dir, cell.estimator)
     notes: list[str] = []
     env_kwargs = dict(_evaluate(entry.pop("env_kwargs", None), "env_kwargs") or {})
     accepted = set(inspect.signature(ALGOS[algo].__init__).parameters) - _RUNNER_KEYS - _PROTOCOL_KEYS

@@ -1,4 +1,10 @@
-"""The whole reproduction: plan, run (skipping finished runs), aggregate, plot, judge, report."""
+"""The whole reproduction: plan, run (skipping finished runs), aggregate, plot, judge, report.
+
+Under ``step_rule="both"`` the thesis profile (normalised step) and the plain profile (``sgd``) are planned
+separately, their jobs run in one pool (the gradient-quality jobs, which do not depend on the rule, once), and
+each rule gets its figures and report (``figN_M.png`` and ``report.md``; ``figN_M_sgd.png`` and
+``report_sgd.md``), both reports opening with every claim's verdict under the two rules side by side.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +12,7 @@ import datetime
 import resource
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -15,16 +21,41 @@ import numpy as np
 from sb3_rsm.experiments.aggregate import CellStats, cell_stats
 from sb3_rsm.experiments.analytic import cannon_optima
 from sb3_rsm.experiments.backends import SweepSummary, run_jobs
-from sb3_rsm.experiments.cost import project_cost
-from sb3_rsm.experiments.evaluate import evaluate_claim
+from sb3_rsm.experiments.cost import CostEstimate, project_cost
+from sb3_rsm.experiments.evaluate import ClaimResult, evaluate_claim
 from sb3_rsm.experiments.plots import plot_experiment
 from sb3_rsm.experiments.registry import PROFILES, Cell, Experiment, Profile
 from sb3_rsm.experiments.report import ReportInputs, write_report
 from sb3_rsm.experiments.runner import make_env
 from sb3_rsm.experiments.storage import ResultStore, read_json
-from sb3_rsm.experiments.sweep import SweepPlan, plan_sweep
+from sb3_rsm.experiments.storage import Job
+from sb3_rsm.experiments.sweep import (
+    _FAMILY_ORDER,
+    DEFAULT_STEP_RULE,
+    STEP_RULE_CHOICES,
+    SweepPlan,
+    _family_of,
+    plan_sweep,
+    step_rules,
+)
 
-__all__ = ["Outcome", "reproduce"]
+__all__ = ["STEP_RULE_CHOICES", "Outcome", "RuleOutcome", "projected_cost", "reproduce", "step_rules"]
+
+
+def _suffix(rule: str) -> str:
+    """File-name suffix of a rule's figures and report (none for the default rule: today's names)."""
+    return "" if rule == DEFAULT_STEP_RULE else f"_{rule}"
+
+
+@dataclass
+class RuleOutcome:
+    """What one step rule produced: its plan, judged claims, figures, report and projected full cost."""
+
+    plan: SweepPlan
+    claims: list[ClaimResult]
+    figures: dict[str, Path]
+    report: Path
+    cost: CostEstimate
 
 
 @dataclass
@@ -37,6 +68,7 @@ class Outcome:
     :param figures: figure id -> PNG path
     :param claims: the judged claims
     :param seconds: wall time of the call
+    :param rules: step rule -> its outcome (``plan``, ``report``, ``figures`` and ``claims`` are the first rule's)
     """
 
     plan: SweepPlan
@@ -45,6 +77,7 @@ class Outcome:
     figures: dict[str, Path]
     claims: list[Any]
     seconds: float
+    rules: dict[str, RuleOutcome] = field(default_factory=dict)
 
 
 def _cannon_optimum(plan: SweepPlan, cell: Cell) -> float:
@@ -67,6 +100,43 @@ def _peak_memory_mb() -> tuple[float, float]:
     return own, children
 
 
+def _merged_jobs(plans: list[SweepPlan]) -> list[Job]:
+    """Every plan's jobs once (the rules share the gradient jobs): gradient jobs first, then run 0 of every cell ..."""
+    if len(plans) == 1:
+        return plans[0].all_jobs()
+    gradient = {j.key: j for p in plans for j in p.gradient_jobs}
+    runs = [j for p in plans for j in p.run_jobs()]
+    runs.sort(key=lambda j: (j.run, _FAMILY_ORDER.get(_family_of(j.env_id), 3), j.cell_id))  # as SweepPlan.run_jobs
+    return [*gradient.values(), *runs]
+
+
+def _gradient_seconds(gradient_results: list[dict[str, Any]]) -> dict[str, float]:
+    return {f"{g['label']}|{g['policy']}": g["seconds"] / g["n_batches"] for g in gradient_results}
+
+
+def _judge(plan: SweepPlan, store: ResultStore, out: Path, seed: int) -> tuple[dict[Cell, CellStats], dict, dict, dict]:
+    """Aggregate ``plan``'s runs, draw its figures, judge its claims: (stats, targets, optima, figures)."""
+    stats: dict[Cell, CellStats] = {cell: cell_stats(cp, plan.runs(cell), store, seed) for cell, cp in plan.cells.items()}
+    targets: dict[Cell, float] = {}
+    optima: dict[Cell, float] = {}
+    for cell in plan.cells:
+        if not plan.is_available(cell.task):
+            continue
+        if cell.task.is_cannon:
+            optima[cell] = _cannon_optimum(plan, cell)
+            targets[cell] = 2.0 * optima[cell]  # E[d^2] within twice the optimum
+        elif cell.task.target is not None:
+            targets[cell] = cell.task.target
+    unavailable_labels = {p.task.label for e in plan.experiments for p in e.panels if not plan.is_available(p.task)}
+    suffix = _suffix(plan.step_rule)
+    title = "" if not suffix else f" ({plan.step_rule} step)"
+    figures = {
+        e.figure: plot_experiment(e, stats, out / f"{e.slug}{suffix}.png", optima, unavailable_labels, title)
+        for e in plan.experiments
+    }
+    return stats, targets, optima, figures
+
+
 def reproduce(
     experiments: tuple[Experiment, ...],
     profile: Profile,
@@ -81,6 +151,7 @@ def reproduce(
     progress: bool = True,
     execute: Any = None,
     log: Any = print,
+    step_rule: str = DEFAULT_STEP_RULE,
 ) -> Outcome:
     """Run the selected figures under ``profile`` into ``out`` and write the figures and the report.
 
@@ -96,82 +167,130 @@ def reproduce(
     :param progress: show a progress bar
     :param execute: override the worker function (tests inject failures)
     :param log: where to print progress messages
+    :param step_rule: ``"normalized"`` (the thesis profile), ``"sgd"`` (the plain profile: ``report_sgd.md``,
+        ``figN_M_sgd.png``) or ``"both"`` (both, with the verdicts side by side in both reports)
     """
     start = time.perf_counter()
     out = Path(out)
     store = ResultStore(out)
-    plan = plan_sweep(experiments, profile, seed=seed, gradient=gradient)
-    for key, why in plan.not_run.items():
-        log(f"not run: {key}: {why}")
-    for cp in plan.cells.values():
-        store.write(f"runs/{cp.cell_id}/cell.json", cp.manifest())
-    jobs = plan.all_jobs()
+    rules = step_rules(step_rule)
+    plans: dict[str, SweepPlan] = {}
+    unavailable = None
+    for rule in rules:
+        plans[rule] = plan = plan_sweep(
+            experiments, profile, seed=seed, gradient=gradient, unavailable=unavailable, step_rule=rule
+        )
+        unavailable = plan.unavailable  # built once
+        prefix = "" if rule == DEFAULT_STEP_RULE else f"{rule}: "
+        for key, why in (plan.not_run if rule == rules[0] else plan.config_errors).items():  # unavailable: once
+            log(f"{prefix}not run: {key}: {why}")
+        for cp in plan.cells.values():
+            store.write(f"runs/{cp.cell_id}/cell.json", cp.manifest())
+    jobs = _merged_jobs(list(plans.values()))
     summary = SweepSummary()
     if run:
         extra = {} if execute is None else {"execute": execute}
-        log(f"{len(plan.cells)} curves, {len(jobs)} jobs ({profile.name} profile) into {out}")
+        curves = sum(len(p.cells) for p in plans.values())
+        rule_text = "" if rules == (DEFAULT_STEP_RULE,) else f", step rule {step_rule}"
+        log(f"{curves} curves, {len(jobs)} jobs ({profile.name} profile{rule_text}) into {out}")
         summary = run_jobs(jobs, store, backend=backend, workers=workers, address=address, progress=progress, **extra)
         retried, failed = len(summary.retried), len(summary.failed)
         log(f"ran {summary.succeeded}, skipped {summary.skipped} finished, retried {retried}, failed {failed}")
 
-    stats: dict[Cell, CellStats] = {cell: cell_stats(cp, plan.runs(cell), store, seed) for cell, cp in plan.cells.items()}
-    targets: dict[Cell, float] = {}
-    optima: dict[Cell, float] = {}
-    for cell in plan.cells:
-        if not plan.is_available(cell.task):
-            continue
-        if cell.task.is_cannon:
-            optima[cell] = _cannon_optimum(plan, cell)
-            targets[cell] = 2.0 * optima[cell]  # E[d^2] within twice the optimum
-        elif cell.task.target is not None:
-            targets[cell] = cell.task.target
-    unavailable_labels = {p.task.label for e in plan.experiments for p in e.panels if not plan.is_available(p.task)}
-    figures = {
-        e.figure: plot_experiment(e, stats, out / f"{e.slug}.png", optima, unavailable_labels) for e in plan.experiments
-    }
-    claims = [evaluate_claim(c, stats) for c in plan.claims]
-    gradient_results = [r for r in (store.load(j) for j in plan.gradient_jobs) if r is not None]
-    per_batch = {f"{g['label']}|{g['policy']}": g["seconds"] / g["n_batches"] for g in gradient_results}
-    full = plan_sweep(experiments, PROFILES["full"], seed=seed, gradient=gradient, unavailable=plan.unavailable)
-    cost = project_cost(full, stats, store, per_batch)
+    judged = {rule: _judge(plan, store, out, seed) for rule, plan in plans.items()}
+    claims = {rule: [evaluate_claim(c, judged[rule][0]) for c in plan.claims] for rule, plan in plans.items()}
+    first = plans[rules[0]]
+    gradient_results = [r for r in (store.load(j) for j in first.gradient_jobs) if r is not None]
+    per_batch = _gradient_seconds(gradient_results)
+    costs = {}
+    for rule in plans:
+        full = plan_sweep(experiments, PROFILES["full"], seed=seed, gradient=gradient, unavailable=unavailable, step_rule=rule)
+        costs[rule] = project_cost(full, judged[rule][0], store, per_batch if rule == rules[0] else {})
     own, children = _peak_memory_mb()
     # every invocation is logged, so a --report-only pass does not hide what the sweep itself cost
     history = read_json(out / "sweeps.json") or []
-    history.append(
-        {
-            "date": datetime.datetime.now().isoformat(timespec="seconds"),
-            "profile": profile.name,
-            "figures": [e.figure for e in experiments],
-            "backend": backend if run else "report only",
-            "workers": workers,
-            "jobs_run": summary.succeeded,
-            "jobs_skipped": summary.skipped,
-            "failed": len(summary.failed),
-            "wall_seconds": round(time.perf_counter() - start, 1),
-            "peak_memory_mb": [round(own), round(children)],
-        }
-    )
+    entry = {
+        "date": datetime.datetime.now().isoformat(timespec="seconds"),
+        "profile": profile.name,
+        "figures": [e.figure for e in experiments],
+        "backend": backend if run else "report only",
+        "workers": workers,
+        "jobs_run": summary.succeeded,
+        "jobs_skipped": summary.skipped,
+        "failed": len(summary.failed),
+        "wall_seconds": round(time.perf_counter() - start, 1),
+        "peak_memory_mb": [round(own), round(children)],
+    }
+    if step_rule != DEFAULT_STEP_RULE:
+        entry["step_rule"] = step_rule
+    history.append(entry)
     store.write("sweeps.json", history)
-    report = write_report(
-        ReportInputs(
-            plan=plan,
-            stats=stats,
-            claims=claims,
-            targets=targets,
-            figures=figures,
-            optima=cannon_optima() if any(c.task.is_cannon for c in plan.cells) else [],
-            gradient=gradient_results,
-            failures=list(store.failures()),
-            cost=cost,
-            workers=workers,
-            sweeps=history,
-        ),
-        out / "report.md",
-    )
+    side_by_side = claims if len(rules) > 1 else {}
+    outcomes: dict[str, RuleOutcome] = {}
+    for rule, plan in plans.items():
+        stats, targets, _, figures = judged[rule]
+        report = write_report(
+            ReportInputs(
+                plan=plan,
+                stats=stats,
+                claims=claims[rule],
+                targets=targets,
+                figures=figures,
+                optima=cannon_optima() if any(c.task.is_cannon for c in plan.cells) else [],
+                gradient=gradient_results,
+                failures=list(store.failures()),
+                cost=costs[rule],
+                workers=workers,
+                sweeps=history,
+                rule_claims=side_by_side,
+            ),
+            out / f"report{_suffix(rule)}.md",
+        )
+        outcomes[rule] = RuleOutcome(plan, claims[rule], figures, report, costs[rule])
     elapsed = time.perf_counter() - start
-    log(
-        f"full profile projected: {cost.total_cpu_seconds / 3600:.2f} CPU-h "
-        f"(~{cost.wall_hours(workers):.2f} h on {workers} workers), remaining {cost.remaining_cpu_seconds / 3600:.2f} CPU-h"
-    )
-    log(f"report: {report}")
-    return Outcome(plan, summary, report, figures, claims, elapsed)
+    for rule, cost in costs.items():
+        prefix = "" if rules == (DEFAULT_STEP_RULE,) else f"{rule}: "
+        log(
+            f"{prefix}full profile projected: {cost.total_cpu_seconds / 3600:.2f} CPU-h "
+            f"(~{cost.wall_hours(workers):.2f} h on {workers} workers), "
+            f"remaining {cost.remaining_cpu_seconds / 3600:.2f} CPU-h"
+        )
+    for outcome in outcomes.values():
+        log(f"report: {outcome.report}")
+    primary = outcomes[rules[0]]
+    return Outcome(primary.plan, summary, primary.report, primary.figures, primary.claims, elapsed, outcomes)
+
+
+def projected_cost(
+    experiments: tuple[Experiment, ...],
+    profile: Profile,
+    out: Path,
+    *,
+    seed: int = 0,
+    gradient: bool = True,
+    step_rule: str = DEFAULT_STEP_RULE,
+    unavailable: dict[str, str] | None = None,
+) -> dict[str, CostEstimate]:
+    """What ``profile`` costs under each rule of ``step_rule``, projected from every run on disk in ``out`` (any
+    profile's: a ``tiny`` sweep's per-trial times scale to the others' protocols, see :mod:`~.cost`)."""
+    store = ResultStore(out)
+    estimates = {}
+    for rule in step_rules(step_rule):
+        target = plan_sweep(experiments, profile, seed=seed, gradient=gradient, unavailable=unavailable, step_rule=rule)
+        unavailable = target.unavailable
+        stats: dict[Cell, CellStats] = {}
+        per_batch: dict[str, float] = {}
+        for measured in PROFILES.values():
+            plan = (
+                target
+                if measured is profile
+                else plan_sweep(experiments, measured, seed=seed, gradient=gradient, unavailable=unavailable, step_rule=rule)
+            )
+            for cell, cp in plan.cells.items():  # keyed by the profile's protocol: quick and full share cells
+                s = cell_stats(cp, plan.runs(cell), store, seed)
+                if s.n_runs and (cp.cell not in stats or s.n_runs > stats[cp.cell].n_runs):
+                    stats[cp.cell] = s
+            found = [r for r in (store.load(j) for j in plan.gradient_jobs) if r is not None]
+            per_batch.update(_gradient_seconds(found))
+        estimates[rule] = project_cost(target, stats, store, per_batch if rule == step_rules(step_rule)[0] else {})
+    return estimates

@@ -40,6 +40,7 @@ def plot_experiment(
     path: Path,
     optima: dict[Cell, float] | None = None,
     unavailable: set[str] | None = None,
+    title_suffix: str = "",
 ) -> Path:
     """Draw ``experiment``'s panels from the cells' aggregates and save a PNG.
 
@@ -48,6 +49,7 @@ def plot_experiment(
     :param path: where to write the PNG
     :param optima: exact optimum V* per cannon cell (drawn as a dashed line in the E[d^2] row)
     :param unavailable: labels of tasks whose environment does not build (drawn as empty panels)
+    :param title_suffix: appended to the figure's title (the step rule, when not the default)
     """
     import matplotlib
 
@@ -102,7 +104,7 @@ def plot_experiment(
             ax2.xaxis.set_major_locator(MaxNLocator(integer=True))
             if runs and col == 0:
                 ax2.legend(fontsize=7)
-    fig.suptitle(f"Figure {experiment.figure}: {experiment.caption}", fontsize=10)
+    fig.suptitle(f"Figure {experiment.figure}: {experiment.caption}{title_suffix}", fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)

@@ -22,7 +22,7 @@ from sb3_rsm.experiments.cost import CostEstimate
 from sb3_rsm.experiments.evaluate import ClaimResult
 from sb3_rsm.experiments.registry import Cell, Experiment
 from sb3_rsm.experiments.sweep import SweepPlan, task_key
-from sb3_rsm.experiments.verdicts import NEGLIGIBLE, SUBSTANTIAL
+from sb3_rsm.experiments.verdicts import NEGLIGIBLE, SUBSTANTIAL, rule_dependence
 
 __all__ = ["ReportInputs", "write_report"]
 
@@ -45,6 +45,7 @@ class ReportInputs:
     cost: CostEstimate | None
     workers: int
     sweeps: list[dict[str, Any]] = field(default_factory=list)
+    rule_claims: dict[str, list[ClaimResult]] = field(default_factory=dict)  # step rule -> claims, for side by side
 
 
 def _fmt(x: float, digits: int = 4) -> str:
@@ -74,6 +75,44 @@ def _verdict_text(result: ClaimResult, unavailable: set[str]) -> str:
         return f"not run ({', '.join(sorted(labels))} unavailable)"
     v = result.verdict
     return _MARK.get(v.verdict, v.verdict) + (f" ({v.note})" if v.note else "")
+
+
+_RULE_TEXT = {
+    "normalized": "a step of fixed length in exploration stds (the thesis profile, `zoo_configs/<algo>.yml`)",
+    "sgd": "a plain gradient step theta += lr g (the plain profile, `zoo_configs/plain/<algo>.yml`, rates tuned per "
+    "estimator and task on seeds disjoint from these)",
+}
+
+
+def _side_by_side(rule_claims: dict[str, list[ClaimResult]], unavailable: set[str]) -> list[str]:
+    """Every claim's verdict under each step rule, and whether the verdict depends on the rule."""
+    rules = list(rule_claims)
+    by_claim: dict[Any, dict[str, ClaimResult]] = {}
+    for rule, results in rule_claims.items():
+        for result in results:
+            by_claim.setdefault(result.claim, {})[rule] = result
+    rows = []
+    for claim, results in by_claim.items():
+        verdicts = {
+            rule: (results[rule].verdict.verdict if _verdict_text(results[rule], unavailable)[:7] != "not run" else "not run")
+            if rule in results
+            else "not run"
+            for rule in rules
+        }
+        texts = [_verdict_text(results[rule], unavailable) if rule in results else "not run" for rule in rules]
+        rows.append([claim.figure, claim.text, *texts, rule_dependence(verdicts)])
+    counts = [sum(row[-1] == answer for row in rows) for answer in ("yes", "no")]
+    return [
+        "## Verdicts under both step rules",
+        "",
+        "Each claim judged twice, on the same seeds: "
+        + "; ".join(f"**{rule}**: {_RULE_TEXT.get(rule, rule)}" for rule in rules)
+        + f". The verdict depends on the rule for {counts[0]} of {len(rows)} claims and does not for {counts[1]} "
+        "('perhaps': conclusive under one rule only).",
+        "",
+        *_table(["figure", "claim", *rules, "depends on the rule"], rows),
+        "",
+    ]
 
 
 def _claim_rows(results: list[ClaimResult], unavailable: set[str]) -> list[list[str]]:
@@ -218,6 +257,7 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
     """Write the Markdown report to ``path``."""
     plan = inputs.plan
     unavailable = set(plan.unavailable)
+    default_rule = plan.step_rule == "normalized"
     lines = [
         "# Lawrence (2009), *Efficient Motor Control Learning*: learning curves reproduced with sb3-rsm",
         "",
@@ -225,6 +265,8 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
         + ", ".join(f"{k} {v}" for k, v in plan.profile.runs.items())
         + f"; run r uses seed {plan.seed} + r for every estimator (paired runs).",
     ]
+    if inputs.rule_claims or not default_rule:
+        lines[-1] += f" Step rule **{plan.step_rule}**: {_RULE_TEXT.get(plan.step_rule, plan.step_rule)}."
     lines += [
         "",
         "**How claims are judged.** Each comparison uses the paired per-run difference of the area under the "
@@ -237,7 +279,8 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
         "(independent CIs). Anything else is inconclusive at this run count. A claim with several parts holds when "
         "all parts hold.",
         "",
-        "## Summary of verdicts",
+        *(_side_by_side(inputs.rule_claims, unavailable) if len(inputs.rule_claims) > 1 else []),
+        "## Summary of verdicts" + (f" ({plan.step_rule} step)" if inputs.rule_claims or not default_rule else ""),
         "",
         *_table(
             ["figure", "claim", "verdict"],
@@ -304,9 +347,9 @@ def write_report(inputs: ReportInputs, path: Path) -> Path:
     lines += ["## Gradient quality", "", *_gradient_lines(inputs.gradient), ""]
     lines += ["## Hyperparameters", ""]
     lines += [
-        "From `zoo_configs/<algo>.yml` (key: env id), with estimator, n_trials, n_timesteps and resample set by the "
-        "figure's protocol. ⚠ marks cells where a key of the entry was ignored (see notes); a missing file, entry "
-        "or required key is not filled in: that cell does not run (see the failures below).",
+        f"From `zoo_configs/{'' if default_rule else 'plain/'}<algo>.yml` (key: env id), with estimator, n_trials, "
+        "n_timesteps and resample set by the figure's protocol. ⚠ marks cells where a key of the entry was ignored (see "
+        "notes); a missing file, entry or required key is not filled in: that cell does not run (see the failures below).",
         "",
     ]
     lines += _table(

@@ -237,8 +237,12 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9.]+", "-", text).strip("-").lower()
 
 
-def plan_cell(cell: Cell, profile: Profile, config_dir: Any = None) -> CellPlan:
-    """Resolve a cell's hyperparameters under ``profile`` (which may shorten the protocol)."""
+def plan_cell(cell: Cell, profile: Profile, config_dir: Any = None, tag: str = "") -> CellPlan:
+    """Resolve a cell's hyperparameters under ``profile`` (which may shorten the protocol).
+
+    :param tag: added to the readable part of the cell's id (the step rule, other than the default ``normalized``), so
+        that the folders of the two rules' cells differ in their names, not only in their hashes
+    """
     cell = Cell(cell.task, profile.protocol(cell.protocol), cell.estimator)
     config = resolve(cell, config_dir)
     protocol = cell.protocol
@@ -249,4 +253,6 @@ def plan_cell(cell: Cell, profile: Profile, config_dir: Any = None) -> CellPlan:
     name = f"{_slug(cell.task.label)}__{cell.estimator}__n{protocol.n_trials}x{protocol.n_updates}"
     if protocol.resample != "trial":
         name += f"-{protocol.resample}"
+    if tag:
+        name += f"__{_slug(tag)}"
     return CellPlan(cell, config, f"{name}__{digest}")

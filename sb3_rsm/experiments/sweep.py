@@ -18,12 +18,26 @@ from typing import Any
 import numpy as np
 
 from sb3_rsm.experiments.claims import Claim, claims_for
+from sb3_rsm.experiments.configs import config_dir_for
 from sb3_rsm.experiments.gradient_quality import GradientJob, partly_learned_policy
 from sb3_rsm.experiments.registry import Cell, Experiment, Profile, Task
 from sb3_rsm.experiments.runner import CellPlan, HillClimbingJob, _slug, make_env, plan_cell
 from sb3_rsm.experiments.storage import Job
 
-__all__ = ["SweepPlan", "check_available", "plan_sweep", "task_key"]
+__all__ = ["DEFAULT_STEP_RULE", "STEP_RULE_CHOICES", "SweepPlan", "check_available", "plan_sweep", "step_rules", "task_key"]
+
+DEFAULT_STEP_RULE = "normalized"  # the thesis profile's rule: its cells keep their ids
+
+#: ``--step-rule``: one of the experiments' step rules, or both side by side
+STEP_RULE_CHOICES: tuple[str, ...] = ("normalized", "sgd", "both")
+
+
+def step_rules(step_rule: str) -> tuple[str, ...]:
+    """The rules ``step_rule`` runs (``"both"``: the default one first)."""
+    if step_rule not in STEP_RULE_CHOICES:
+        raise ValueError(f"step_rule must be one of {STEP_RULE_CHOICES}, got {step_rule!r}")
+    return ("normalized", "sgd") if step_rule == "both" else (step_rule,)
+
 
 _ESTIMATOR_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty", "gamma")
 _FAMILY_ORDER = {"quadruped": 0, "dart": 1, "cannon": 2}  # slowest first: better packing of the workers
@@ -61,6 +75,7 @@ class SweepPlan:
     :param gradient_jobs: the gradient-quality jobs
     :param seed: seed of run 0 (run r uses seed + r)
     :param config_errors: "task / estimator" -> why its hyperparameters could not be resolved (not run)
+    :param step_rule: the step rule of every cell (:data:`~sb3_rsm.experiments.configs.STEP_RULES`)
     """
 
     profile: Profile
@@ -71,6 +86,7 @@ class SweepPlan:
     gradient_jobs: list[GradientJob] = field(default_factory=list)
     seed: int = 0
     config_errors: dict[str, str] = field(default_factory=dict)
+    step_rule: str = DEFAULT_STEP_RULE
 
     def runs(self, cell: Cell) -> int:
         return self.profile.runs[cell.task.family]
@@ -166,6 +182,7 @@ def plan_sweep(
     config_dir: Any = None,
     gradient: bool = True,
     unavailable: dict[str, str] | None = None,
+    step_rule: str = DEFAULT_STEP_RULE,
 ) -> SweepPlan:
     """The cells, runs and gradient jobs of the selected figures under ``profile``.
 
@@ -175,12 +192,14 @@ def plan_sweep(
     :param config_dir: the zoo configs' folder (default ``zoo_configs/``)
     :param gradient: plan the gradient-quality jobs too
     :param unavailable: precomputed availability (default: try to build every task's environment)
+    :param step_rule: ``"normalized"`` (the thesis profile ``zoo_configs/``) or ``"sgd"`` (the plain profile
+        ``zoo_configs/plain/``, whose cells' ids say ``sgd``); ``config_dir``, if given, replaces the rule's folder. A
+        cell whose configuration resolves to another rule than a non-default ``step_rule`` is a configuration error
     """
-    from sb3_rsm.zoo import CONFIG_DIR
-
-    config_dir = CONFIG_DIR if config_dir is None else Path(config_dir)
+    config_dir = config_dir_for(step_rule) if config_dir is None else Path(config_dir)
     if not config_dir.is_dir():  # every cell would go unrun: that is an installation error, not a config's
         raise FileNotFoundError(f"no hyperparameter folder {config_dir}")
+    tag = "" if step_rule == DEFAULT_STEP_RULE else step_rule
     claims = claims_for({e.figure for e in experiments})
     cells = _cells_needed(experiments, claims)
     if unavailable is None:
@@ -191,8 +210,12 @@ def plan_sweep(
         if task_key(cell.task) in unavailable:
             continue  # its defaults may need the very module that does not import
         try:
-            plans[cell] = plan_cell(cell, profile, config_dir)
+            cell_plan = plan_cell(cell, profile, config_dir, tag)
+            resolved_rule = cell_plan.config.kwargs.get("step_rule", DEFAULT_STEP_RULE)
+            if tag and resolved_rule != step_rule:  # a missing plain entry must not run the thesis's rule under its name
+                raise ValueError(f"{cell_plan.config.source} sets step_rule {resolved_rule!r}, not {step_rule!r}")
+            plans[cell] = cell_plan
         except Exception as exc:  # a broken config entry: report it, run the rest
             errors[f"{cell.task.label} / {cell.estimator}"] = f"{type(exc).__name__}: {exc}".splitlines()[0][:300]
     jobs = _gradient_jobs(plans, profile, unavailable, seed) if gradient else []
-    return SweepPlan(profile, experiments, claims, plans, unavailable, jobs, seed, errors)
+    return SweepPlan(profile, experiments, claims, plans, unavailable, jobs, seed, errors, step_rule)

@@ -25,7 +25,7 @@ and is inconclusive otherwise.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,6 +44,7 @@ __all__ = [
     "difference",
     "judge",
     "mean_estimate",
+    "rule_dependence",
 ]
 
 NEGLIGIBLE = 0.01
@@ -161,3 +162,25 @@ def combine(verdicts: Iterable[Verdict]) -> Verdict:
     if all(p == HOLDS for p in parts):
         return Verdict(HOLDS)
     return Verdict(INCONCLUSIVE, f"{parts.count(HOLDS)} of {len(parts)} parts hold" if len(parts) > 1 else "")
+
+
+def rule_dependence(verdicts: Mapping[str, str]) -> str:
+    """Whether a claim's verdict depends on the step rule, from ``{rule: verdict}``.
+
+    ``"yes"`` when it holds under one rule and does not hold under another; ``"no"`` when every rule gives the same
+    conclusive verdict; otherwise what is known (a verdict other than the three, e.g. a task not run, is unknown).
+    """
+    known = {rule: v for rule, v in verdicts.items() if v in (HOLDS, NOT_HOLDS, INCONCLUSIVE)}
+    missing = [rule for rule in verdicts if rule not in known]
+    if missing:
+        return f"unknown (not judged under {', '.join(missing)})"
+    values = set(known.values())
+    if {HOLDS, NOT_HOLDS} <= values:
+        return "yes"
+    if values == {INCONCLUSIVE}:
+        return "unknown (inconclusive under every rule)"
+    if len(values) == 1:
+        return "no"
+    undecided = [rule for rule, v in known.items() if v == INCONCLUSIVE]
+    decided = {v for v in known.values() if v != INCONCLUSIVE}.pop()
+    return f"perhaps ({decided} elsewhere, inconclusive under {', '.join(undecided)})"
