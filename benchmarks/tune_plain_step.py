@@ -30,9 +30,12 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
+import sys
+
 import numpy as np
 import yaml
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # this checkout's packages, not an installed copy
 from sb3_rsm.experiments.configs import CONFIG_DIR, algo_for
 from sb3_rsm.experiments.registry import EXPERIMENTS, PROFILES, Cell, protocol_for
 from sb3_rsm.experiments.runner import HillClimbingJob, plan_cell, run_hill_climbing
@@ -44,7 +47,7 @@ PROBE_SEEDS = 5
 SEEDS = {"cannon": 8, "dart": 4, "quadruped": 2}
 EXPONENTS = {"cannon": (-2, -1, 0, 1, 2), "dart": (-2, -1, 0, 1, 2), "quadruped": (-2, -1, 0)}
 EXTEND = {"cannon": 4, "dart": 4, "quadruped": 0}
-PLAIN_DIR = CONFIG_DIR / "plain"
+PLAIN_DIR = CONFIG_DIR / "plain"  # this checkout's zoo_configs/plain (see the sys.path line above)
 OVERRIDES_KEY = "learning_rate_per_estimator"
 
 

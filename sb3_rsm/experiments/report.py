@@ -88,18 +88,16 @@ def _side_by_side(rule_claims: dict[str, list[ClaimResult]], unavailable: set[st
     """Every claim's verdict under each step rule, and whether the verdict depends on the rule."""
     rules = list(rule_claims)
     by_claim: dict[Any, dict[str, ClaimResult]] = {}
-    for rule, results in rule_claims.items():
-        for result in results:
+    for rule, judged in rule_claims.items():
+        for result in judged:
             by_claim.setdefault(result.claim, {})[rule] = result
     rows = []
-    for claim, results in by_claim.items():
-        verdicts = {
-            rule: (results[rule].verdict.verdict if _verdict_text(results[rule], unavailable)[:7] != "not run" else "not run")
-            if rule in results
-            else "not run"
-            for rule in rules
+    for claim, per_rule in by_claim.items():
+        texts = [_verdict_text(per_rule[rule], unavailable) if rule in per_rule else "not run" for rule in rules]
+        verdicts = {  # a task that did not build is not judged under that rule
+            rule: "not run" if text.startswith("not run") else per_rule[rule].verdict.verdict
+            for rule, text in zip(rules, texts, strict=True)
         }
-        texts = [_verdict_text(results[rule], unavailable) if rule in results else "not run" for rule in rules]
         rows.append([claim.figure, claim.text, *texts, rule_dependence(verdicts)])
     counts = [sum(row[-1] == answer for row in rows) for answer in ("yes", "no")]
     return [
