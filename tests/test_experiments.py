@@ -283,10 +283,13 @@ def _write_synthetic_4_3(out: Path, gains: dict[tuple[str, str], float], noise: 
     ],
     ids=["as in the thesis", "reversed", "too noisy"],
 )
-def test_report_only_judges_the_thesis_claims(tmp_path, capsys, gains, noise, verdicts):
+def test_report_only_judges_the_thesis_claims(tmp_path, capsys, monkeypatch, gains, noise, verdicts):
     """``--report-only`` runs nothing and judges the real claims of figure 4.3 on planted results: the verdicts reach
     the command's output, the report's summary and the figure's claim table."""
+    from sb3_rsm.experiments import pipeline
+
     written = _write_synthetic_4_3(tmp_path, gains, noise)
+    monkeypatch.setattr(pipeline, "run_jobs", lambda *args, **kwargs: pytest.fail("--report-only ran jobs"))
     main(["--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path), "--report-only", "--no-gradient", "--no-progress"])
     assert len(list(tmp_path.glob("runs/*/run_*.json"))) == written == 12  # nothing ran
     sweeps = read_json(tmp_path / "sweeps.json")
