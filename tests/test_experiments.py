@@ -320,14 +320,15 @@ def test_list_prints_the_plan_and_what_is_done_and_writes_nothing(tmp_path, caps
     assert [line.split(":")[0] for line in out[:3]] == [f"profile {name}" for name in PROFILES]
     assert out[0] == f"profile tiny: {TINY.description}; runs {TINY.runs}"
     assert "figure 4.3: Baseline vs RSM gradient estimators on cannon0 and cannon1" in out
-    assert f"tiny: 4 curves, 12 jobs, {written - 1} already in {tmp_path}" in out  # 2 tasks x 2 estimators x 3 runs
+    plan_line = "tiny, normalized step: {} curves, {} jobs, {} already in " + str(tmp_path)
+    assert plan_line.format(4, 12, written - 1) in out  # 2 tasks x 2 estimators x 3 runs
     assert not any(line.startswith("not run:") for line in out)
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before  # no report, no sweeps.json
     # the gradient study adds 2 policies x 2 tasks; an unavailable task drops its jobs and is listed with the reason
     main(["--list", "--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path)])
-    assert f"tiny: 4 curves, 16 jobs, {written - 1} already in {tmp_path}" in capsys.readouterr().out.splitlines()
+    assert plan_line.format(4, 16, written - 1) in capsys.readouterr().out.splitlines()
     monkeypatch.setattr(sweep, "check_available", lambda tasks: {"Cannon1-v0": "ImportError: test"})
     main(["--list", "--figures", "4.3", "--profile", "tiny", "--out", str(tmp_path)])
     out = capsys.readouterr().out.splitlines()
-    assert f"tiny: 2 curves, 8 jobs, 5 already in {tmp_path}" in out and "not run: Cannon1-v0: ImportError: test" in out
+    assert plan_line.format(2, 8, 5) in out and "not run: Cannon1-v0: ImportError: test" in out
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
