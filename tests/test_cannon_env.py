@@ -342,7 +342,7 @@ def test_ezpickle_round_trip() -> None:
     ],
 )
 def test_bad_arguments_raise(kwargs: dict) -> None:
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=f"^{next(iter(kwargs))} must"):  # the message names the argument
         CannonEnv(**kwargs)
 
 
@@ -424,7 +424,7 @@ def test_eq33_formula() -> None:
     expected = np.sqrt(500.0 * G0 * (1 - 2 * s2) / (1 - 4 * s2) - 27.0)
     np.testing.assert_allclose(eq33_optimum(cov, 500.0), [45.0, expected], rtol=1e-14)
     np.testing.assert_allclose(eq33_optimum(np.zeros((2, 2)), 1000.0), [45.0, np.sqrt(1000.0 * G0)])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"eq\. 3\.3 has no real speed"):
         eq33_optimum(np.diag([1.0, 1e6]), 100.0)  # negative radicand
 
 

@@ -238,7 +238,7 @@ def test_render_rgb_array() -> None:
 def test_film_last_trial_draws_throw_and_flight() -> None:
     env = DartEnv(0, width=96, height=72)
     env.reset(seed=0)
-    with pytest.raises(RuntimeError):
+    with pytest.raises(RuntimeError, match="no trial to film yet"):
         env.film_last_trial()
     env.step(GOOD_KNOTS)
     frames = env.film_last_trial(n_arm=3, n_flight=2)

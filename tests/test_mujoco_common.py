@@ -102,7 +102,7 @@ def test_torque_limit_clamps_the_sum(arm: mujoco.MjModel) -> None:
 
 def test_wrong_actuator_layout_is_rejected() -> None:
     xml = two_link_xml().replace('gaintype="affine" gainprm="0 -300 -12"', 'gaintype="affine" gainprm="0 -299 -12"')
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"do not realise eq\. 3\.5"):
         NoisyPDActuation(mujoco.MjModel.from_xml_string(xml))
 
 
@@ -275,5 +275,5 @@ def test_multi_segment_env_batched_equals_dummy() -> None:
 
 
 def test_unwrapped_type_check() -> None:
-    with pytest.raises(TypeError):
+    with pytest.raises(TypeError, match="CartPoleEnv is not a SegmentMujocoEnv"):
         BatchedRolloutVecEnv([lambda: gym.make("CartPole-v1")])
