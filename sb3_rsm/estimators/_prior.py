@@ -45,15 +45,22 @@ class Prior:
         return self.fixed + np.diag(diagonal)
 
 
-def loo_error(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray) -> float:
-    """sum_i e_i^T W_i e_i with e_i the trial's residuals under the fit that left trial i out (inf if undefined)."""
+def loo_error(
+    X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray, information: np.ndarray | None = None
+) -> float:
+    """sum_i e_i^T W_i e_i with e_i the trial's residuals under the fit that left trial i out (inf if undefined).
+
+    ``information`` is X^T W X when the caller already has it (one grid search reuses it at every point).
+    """
     n, T, m = X.shape
     flat = X.reshape(-1, m)
-    A = (flat * w.reshape(-1, 1)).T @ flat + prior_matrix
-    c = solve_min_norm(A, (flat * w.reshape(-1, 1)).T @ f.reshape(-1))
+    if information is None:
+        information = (flat * w.reshape(-1, 1)).T @ flat
+    A_inv_Xt = solve_min_norm(information + prior_matrix, flat.T)  # columns A^-1 x_it: the one solve
+    c = A_inv_Xt @ (w.reshape(-1) * f.reshape(-1))  # A^-1 X^T W f
     residuals = f - X @ c  # (n, T)
-    A_inv_Xt = solve_min_norm(A, flat.T).T.reshape(n, T, m)  # rows A^-1 x_it
-    hat = np.einsum("itm,ium->itu", X, A_inv_Xt) * w[:, None, :]  # H_i = X_i A^-1 X_i^T W_i
+    rows = A_inv_Xt.T.reshape(n, T, m)  # A^-1 x_it
+    hat = np.einsum("itm,ium->itu", X, rows) * w[:, None, :]  # H_i = X_i A^-1 X_i^T W_i
     eye = np.eye(T)
     with np.errstate(all="ignore"):
         if T == 1:
@@ -89,7 +96,7 @@ def fit_with_prior(
         best, best_error = None, float("inf")
         for factors in itertools.product(grid, repeat=len(searched)):
             strengths = given | {name: s * f_k for (name, _), s, f_k in zip(searched, scales, factors, strict=True)}
-            error = loo_error(X, w, f, prior.matrix(strengths))
+            error = loo_error(X, w, f, prior.matrix(strengths), information)
             if error < best_error:
                 best, best_error = strengths, error
         if best is None:  # every grid point interpolates some trial: take the strongest prior
