@@ -8,7 +8,7 @@ from envs.quadruped import QuadrupedEnv
 from envs.quadruped.env import EXPLORATION_STD
 from envs.quadruped.gait import default_action
 
-N_TRIALS = 120
+N_TRIALS = 400
 
 
 def adjusted_r2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -30,28 +30,50 @@ def trials(env, actions, seeds):
     return np.array(scores), np.array(sensors)
 
 
-def test_foot_force_encoding_properties():
-    """Uncorrelated with the exploration noise, correlated with the noise-induced score perturbation."""
+def f_test_p_value(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """p-value of the F-test that the least-squares fit of each column of ``y`` on ``[1, x]`` explains nothing."""
+    from scipy import stats
+
+    n, p = x.shape
+    r2 = 1.0 - (1.0 - adjusted_r2(y, x)) * (n - p - 1) / (n - 1)
+    return stats.f.sf(r2 / p / ((1.0 - r2) / (n - p - 1)), p, n - p - 1)
+
+
+def foot_force_statistics(seed: int, n_trials: int = N_TRIALS) -> dict[str, np.ndarray]:
+    """R^2 and F-test p-values of the foot forces against the score's noise and against the exploration."""
     env = QuadrupedEnv(2, record_streams=False)
     policy = default_action()
+    first = 100_000 * seed
     # Environment noise only: how much of the score's spread the sensors explain.
-    f_noise, s_noise = trials(env, np.tile(policy, (N_TRIALS, 1)), np.arange(N_TRIALS))
-    r2_noise = adjusted_r2(f_noise, s_noise)
+    f_noise, s_noise = trials(env, np.tile(policy, (n_trials, 1)), first + np.arange(n_trials))
     # Exploration plus noise: how much of each sensor the agent's own exploration explains.
-    eps = EXPLORATION_STD * np.random.default_rng(0).standard_normal((N_TRIALS, 24))
-    f_expl, s_expl = trials(env, policy + eps, 5000 + np.arange(N_TRIALS))
-    r2_expl = adjusted_r2(s_expl, eps)
-    r2_score_eps = adjusted_r2(f_expl, eps)
-    r2_score_both = adjusted_r2(f_expl, np.column_stack([eps, s_expl]))
-    print(
-        f"\nd_s={env.sensor_dim}; score spread {f_noise.std():.3f} m from noise; "
-        f"adjusted R^2: score ~ sensors {r2_noise:.2f}, "
-        f"sensors ~ exploration mean {r2_expl.mean():.2f} max {r2_expl.max():.2f}; "
-        f"score ~ exploration {r2_score_eps:.2f}, ~ exploration + sensors {r2_score_both:.2f}"
-    )
-    assert r2_noise > 0.1
-    assert r2_expl.mean() < 0.05 and r2_expl.max() < 0.15
-    assert r2_score_both > r2_score_eps
+    eps = EXPLORATION_STD * np.random.default_rng(seed).standard_normal((n_trials, 24))
+    f_expl, s_expl = trials(env, policy + eps, first + 5000 + np.arange(n_trials))
+    return {
+        "score_on_sensors": adjusted_r2(f_noise, s_noise),
+        "score_on_sensors_p": f_test_p_value(f_noise, s_noise),
+        "sensors_on_exploration": adjusted_r2(s_expl, eps),
+        "sensors_on_exploration_p": f_test_p_value(s_expl, eps),
+        "score_on_exploration": adjusted_r2(f_expl, eps),
+        "score_on_both": adjusted_r2(f_expl, np.column_stack([eps, s_expl])),
+    }
+
+
+def test_foot_force_encoding_properties():
+    """Uncorrelated with the exploration noise, correlated with the noise-induced score perturbation.
+
+    Seed sweep 0-5 at 400 trials: score ~ sensors adjusted R^2 0.05-0.34 (F-test p <= 6e-4; the spread comes from
+    rare stumbles, z up to 8, which the forces explain); sensors ~ exploration mean adjusted R^2 -0.03..0.02, per
+    feature F-test p >= 0.04 (chance); score ~ exploration 0.15-0.28 rising to 0.29-0.40 with the sensors added.
+    At 120 trials the same statistics swing from 0.00 to 0.56 between seeds, so the test uses 400.
+    """
+    stats = foot_force_statistics(seed=0)
+    print("\nQuadruped2 feet: " + "; ".join(f"{k} {np.round(v, 4)}" for k, v in stats.items()))
+    assert stats["score_on_sensors_p"] < 0.01
+    # 8 features: none beyond chance at the 0.1 % level (Bonferroni), and no systematic excess on average.
+    assert stats["sensors_on_exploration_p"].min() > 1e-3
+    assert stats["sensors_on_exploration"].mean() < 0.03
+    assert stats["score_on_both"] > stats["score_on_exploration"] + 0.05
 
 
 def test_foot_forces_reproduce_from_raw_stream_and_accumulate_over_segments():
