@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_rsm.common.sensor_features import expand_sensors
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate
 from sb3_rsm.experiments.gradient_quality import collect_batches, partly_learned_policy
@@ -48,6 +49,13 @@ CONFIGS: list[tuple[str, str, dict[str, Any], int]] = [
     ("rsm_sensor + memory 10", "rsm_sensor", {}, 10),
     ("rsm_sensor loo + memory 10", "rsm_sensor", {"ridge": "loo", "sensor_ridge": "loo"}, 10),
     ("natural_sensor ridge=loo + memory 10", "natural_sensor", {"ridge": "loo"}, 10),
+    ("baseline + memory 10, quadratic sensors", "baseline", {"sensor_features": "quadratic"}, 10),
+    (
+        "rsm_sensor loo + memory 10, quadratic sensors",
+        "rsm_sensor",
+        {"ridge": "loo", "sensor_ridge": "loo", "sensor_features": "quadratic"},
+        10,
+    ),
 ]
 _ZOO_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty")
 
@@ -62,6 +70,9 @@ def task_settings(env_id: str) -> dict[str, Any]:
         "n": int(entry["n_trials"]),
         "resample": entry.get("resample", "trial"),
     }
+
+
+SELECTED: list[str] = []  # --configs: the labels to run (the baseline always runs: every ratio needs it)
 
 
 def options_of(env_id: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -92,13 +103,18 @@ def errors_of(
     """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before."""
     out = {}
     for label, method, raw_options, K in CONFIGS:
-        options = options_of(env_id, raw_options)
+        if SELECTED and label not in SELECTED and label != "baseline":
+            continue
+        options = dict(options_of(env_id, raw_options))
+        features = options.pop("sensor_features", "linear")
+        decay = options.pop("sensor_memory_decay", 1.0)
+        expanded = [(psi, rewards, expand_sensors(sensors, features)) for psi, rewards, sensors in batches]
         sq, cos = [], []
         for b in range(first, len(batches)):
-            memory = SensorMemory(K)
+            memory = SensorMemory(K, decay)
             for j in range(max(0, b - K), b):
-                memory.add(*batches[j], std=stds[j])
-            psi, rewards, sensors = batches[b]
+                memory.add(*expanded[j], std=stds[j])
+            psi, rewards, sensors = expanded[b]
             std = stds[b]
             opts = options_with_memory(memory, method, options)
             uses_sensors = method in SENSOR_METHODS or opts.get("sensor_prior_mean") is not None
@@ -194,7 +210,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1000)
     parser.add_argument("--along-runs", type=int, default=0, metavar="RUNS", help="also measure along RUNS learning runs")
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"])
+    parser.add_argument("--configs", nargs="+", default=[], help="labels of CONFIGS to run (default: all)")
     args = parser.parse_args()
+    SELECTED[:] = args.configs
     for env_id in args.tasks:
         for policy in args.policies:
             start = time.perf_counter()

@@ -13,6 +13,7 @@ variant against the row ``baseline`` (Welch's t-test, two-sided 5 %). The fast p
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -84,8 +85,21 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seeds", nargs=2, type=int, default=[100, 110], metavar=("FIRST", "STOP"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--variants", nargs="+", default=None, help="labels of VARIANTS to run (default: all)")
+    parser.add_argument(
+        "--extra",
+        nargs="+",
+        default=[],
+        metavar="LABEL|ALGO|JSON",
+        help="more variants, e.g. 'natural lr 20|natural_pg|{\"learning_rate\": 20.0}' (overrides of ALGO's fast entry)",
+    )
+    parser.add_argument("--reference", default="baseline", help="label the verdicts compare against")
     args = parser.parse_args(argv)
     variants = [v for v in VARIANTS if args.variants is None or v[0] in args.variants]
+    for text in args.extra:
+        label, algo, overrides = text.split("|", 2)
+        variants.append((label, algo, json.loads(overrides)))
+    if args.reference not in [label for label, _, _ in variants]:
+        parser.error(f"--reference {args.reference!r} is not among the variants run")
     jobs = [(t, label, algo, o, s) for t in args.tasks for label, algo, o in variants for s in range(*args.seeds)]
     results: dict[tuple[str, str], list[float]] = {}
     areas: dict[tuple[str, str], list[float]] = {}
@@ -98,17 +112,18 @@ def main(argv: list[str] | None = None) -> None:
     print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
         print(f"\n### {task} ({steps_per_trial(task)} env steps per trial)\n")
-        print("| variant | final score, mean ± 95 % CI | median | vs baseline | AUC (mean trial score) | vs baseline |")
+        ref = args.reference
+        print(f"| variant | final score, mean ± 95 % CI | median | vs {ref} | AUC (mean trial score) | vs {ref} |")
         print("|---|---|---|---|---|---|")
         for label, _, _ in variants:
             cells = [label]
             for table in (results, areas):
-                x, base = np.array(table[(task, label)]), np.array(table[(task, "baseline")])
+                x, base = np.array(table[(task, label)]), np.array(table[(task, args.reference)])
                 half = stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
                 cells.append(f"{x.mean():.4g} ± {half:.2g}")
                 if table is results:
                     cells.append(f"{np.median(x):.4g}")
-                cells.append(verdict(x, base) if label != "baseline" else "-")
+                cells.append(verdict(x, base) if label != args.reference else "-")
             print("| " + " | ".join(cells) + " |")
 
 

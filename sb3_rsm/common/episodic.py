@@ -24,6 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
+from sb3_rsm.common.sensor_features import expand_sensors, feature_dim
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
@@ -61,6 +62,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         information), every other estimator is applied to the score corrected by them, f - S h. 0 (the
         default, and the thesis) fits them on the update's own batch, or ignores the sensors
     :param sensor_memory_decay: weight ``decay ** (k - 1)`` of the trials of the update k steps back
+    :param sensor_features: ``"linear"`` (the thesis) uses the encoded sensors as they are; ``"quadratic"`` adds
+        their squares and pairwise products (:mod:`sb3_rsm.common.sensor_features`), which explain a score
+        that is quadratic in the noise near an optimum; meant for ``sensor_memory > 0``
     :param std_learning_rate: if > 0, adapt log Sigma_e^(1/2) with this step size (PGPE-style
         likelihood-ratio step on the log-std, score-normalised); 0 keeps the exploration fixed
     :param stats_window_size: window for the rollout logging averages
@@ -101,6 +105,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         gamma: float = 1.0,
         sensor_memory: int = 0,
         sensor_memory_decay: float = 1.0,
+        sensor_features: str = "linear",
         std_learning_rate: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -130,6 +135,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             dict(ridge=ridge, sensor_ridge=sensor_ridge, sensor_penalty=sensor_penalty, gamma=gamma)
         )
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
+        feature_dim(1, sensor_features)  # validates the name
+        self.sensor_features = sensor_features
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
         self.step_rule = step_rule
@@ -228,11 +235,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         T = self._decisions_per_trial()
         if T is None:  # unknown until the first trials: estimate() checks again
             return
-        needed = min_trials(self.estimator, T, self.policy.n_params, self.sensor_dim or 0, **self.estimator_options)
+        d_s = feature_dim(self.sensor_dim or 0, self.sensor_features)
+        needed = min_trials(self.estimator, T, self.policy.n_params, d_s, **self.estimator_options)
         if self.n_trials < needed:
             raise ValueError(
                 f"n_trials={self.n_trials} is too few for estimator {self.estimator!r} with d={self.policy.n_params} "
-                f"parameters, T={T} decisions and d_s={self.sensor_dim or 0} sensors: it needs at least {needed}"
+                f"parameters, T={T} decisions and d_s={d_s} sensor features: it needs at least {needed}"
             )
 
     @classmethod
@@ -319,6 +327,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     def train(self) -> None:
         """One hill-climbing step from the trials in the buffer."""
         psi, rewards, sensors = self.trial_buffer.arrays()
+        sensors = expand_sensors(sensors, self.sensor_features)
         psi_cov = self.trial_buffer.psi_cov
         assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
