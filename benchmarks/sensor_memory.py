@@ -105,10 +105,15 @@ def main(argv: list[str] | None = None) -> None:
     areas: dict[tuple[str, str], list[float]] = {}
     seconds = 0.0
     with ProcessPoolExecutor(args.workers) as pool:
-        for task, label, _, score, area, took in pool.map(run, *zip(*jobs, strict=True)):
+        for task, label, seed, score, area, took in pool.map(run, *zip(*jobs, strict=True)):
             results.setdefault((task, label), []).append(score)
             areas.setdefault((task, label), []).append(area)
             seconds += took
+            print(
+                f"{task} | {label} | seed {seed} | final {score:.5g} | AUC {area:.5g} | {took:.0f} s",
+                file=sys.stderr,
+                flush=True,
+            )
     print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
         print(f"\n### {task} ({steps_per_trial(task)} env steps per trial)\n")
