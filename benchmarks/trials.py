@@ -72,22 +72,21 @@ def benchmark_variant(env_id: str, reps: int) -> dict[str, np.ndarray | int]:
 
     # the physics the batch simulates: its initial states and control sequences
     tasks = vec["batched"].tasks
-    plans = [task.prepare_segment(a) for task, a in zip(tasks, actions, strict=True)]  # (the next step re-plans)
-    n_steps = max(len(p[1]) for p in plans)
+    plan = type(tasks[0]).plan(tasks, [task.validate_action(a) for task, a in zip(tasks, actions, strict=True)])
+    initial, controls = plan.initial_states, np.asarray(plan.controls)
+    n_steps = controls.shape[1]
     total_steps = N_TRIALS * n_steps
     model = tasks[0].model
     data = mujoco.MjData(model)
-    controls = np.stack([np.vstack([p[1], np.repeat(p[1][-1:], n_steps - len(p[1]), axis=0)]) for p in plans])
     flat_controls = controls.reshape(-1, model.nu)
 
     def raw_mj_step() -> None:
         for i in range(N_TRIALS):
-            mujoco.mj_setState(model, data, plans[i][0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            mujoco.mj_setState(model, data, initial[i], mujoco.mjtState.mjSTATE_FULLPHYSICS)
             for t in range(n_steps):
                 data.ctrl[:] = flat_controls[i * n_steps + t]
                 mujoco.mj_step(model, data)
 
-    initial = np.stack([p[0] for p in plans])
     runners = {n: BatchRollout(model, nthread=n) for n in (1, 2)}  # MuJoCo's own thread pool
     fns = {
         "mj_step": raw_mj_step,

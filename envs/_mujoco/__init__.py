@@ -11,8 +11,8 @@ Modules (each small, each usable alone):
   regression of eq. 5.7 and MuJoCo's exact dynamics.
 * :mod:`envs._mujoco.sensors` -- velocity from noisy angles, the velocity prediction error of eq. 5.8 and Gaussian
   RBF projections in time (section 5.3).
-* :mod:`envs._mujoco.segment_env` -- :class:`SegmentMujocoEnv`, the Gymnasium base class whose ``step`` is
-  ``plan_segment`` -> one rollout -> ``finish_segment``.
+* :mod:`envs._mujoco.segment_env` -- :class:`SegmentMujocoEnv`, the Gymnasium base class whose ``step`` is one
+  ``simulate`` (plan -> one rollout -> read out) of a batch of one.
 * :mod:`envs._mujoco.batched_vec_env` -- :class:`BatchedRolloutVecEnv`, an SB3 ``VecEnv`` equal to ``DummyVecEnv``
   that simulates all its sub-environments' segments in one rollout call.
 * :mod:`envs._mujoco.subproc_batched_vec_env` -- :class:`SubprocBatchedVecEnv`, the same split over processes (one

@@ -2,11 +2,11 @@
 
 :class:`BatchedRolloutVecEnv` behaves exactly like SB3's ``DummyVecEnv`` over the same environments and seeds
 (same observations, rewards, dones, infos, auto-reset with ``terminal_observation``), because it *is* a
-``DummyVecEnv`` whose ``step_wait`` first plans every sub-environment's segment, rolls them all out in C (in
-chunks on ``nthread`` threads, without the GIL) and hands each environment its result; the ordinary
-per-environment ``step`` through the wrappers (``Monitor``, ``TimeLimit``, ...) then only reads it out. The
-sub-environments must be (wrapped) :class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of
-equal sizes.
+``DummyVecEnv`` whose ``step_wait`` first simulates the sub-environments' segments together
+(:meth:`~envs._mujoco.segment_env.SegmentMujocoEnv.prepare`: vectorised planning, one rollout in C per chunk on
+``nthread`` threads without the GIL, vectorised read-out); the ordinary per-environment ``step`` through the
+wrappers (``Monitor``, ``TimeLimit``, ...) then only concludes it. The sub-environments must be (wrapped)
+:class:`~envs._mujoco.segment_env.SegmentMujocoEnv` instances with models of equal sizes.
 
 Use it wherever SB3 takes a ``VecEnv``, e.g.
 ``make_vec_env("Dart1-v0", n_envs=12, seed=0, vec_env_cls=BatchedRolloutVecEnv, vec_env_kwargs={"nthread": 2})``.
@@ -47,10 +47,11 @@ def _copy_info(info: dict[str, Any]) -> dict[str, Any]:
 class BatchedRolloutVecEnv(DummyVecEnv):
     """``DummyVecEnv`` semantics, batched MuJoCo rollouts per ``step``.
 
-    With ``nthread`` = k > 1 the sub-environments are split into ``chunks_per_thread`` * k contiguous chunks,
-    and k threads (the calling thread and k - 1 workers) take chunks from a shared queue: each plans its chunk,
-    rolls it out in one ``mujoco.rollout`` call (C, without the GIL) and reads it out (precompute, the
-    environments' own ``step`` and auto-reset), so one thread's Python work overlaps another's physics. Planning
+    Sub-environments of one class and ``batch_key`` form a group. With ``nthread`` = k > 1 each group is split
+    into ``chunks_per_thread`` * k contiguous chunks, and k threads (the calling thread and k - 1 workers) take
+    chunks from a shared queue: each simulates its chunk (plan, one ``mujoco.rollout`` call in C without the GIL,
+    read-out) and steps its environments (conclude and auto-reset), so one thread's Python work overlaps another's
+    physics. Planning
     and reading out take a lock: Python cannot run on two threads at once anyway, and two threads interleaving
     their planning would start both rollouts late (measured: 1.3x instead of 1.5x on Dart2 with 2 threads).
     One chunk per thread is the default: on the dart tasks the vectorised planning and
@@ -72,8 +73,11 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             raise ValueError(f"nthread must be >= 0 and chunks_per_thread >= 1, got {nthread}, {chunks_per_thread}")
         self.nthread = int(nthread)
         n_threads = max(1, min(self.nthread, self.num_envs))
-        n_chunks = 1 if n_threads == 1 else min(self.num_envs, n_threads * int(chunks_per_thread))
-        self._chunks = [list(c) for c in np.array_split(np.arange(self.num_envs), n_chunks)]
+        n_chunks = 1 if n_threads == 1 else n_threads * int(chunks_per_thread)
+        groups: dict[tuple, list[int]] = {}
+        for i, task in enumerate(self.tasks):
+            groups.setdefault((type(task), task.batch_key), []).append(i)
+        self._chunks = [list(c) for g in groups.values() for c in np.array_split(g, min(len(g), n_chunks))]
         self._runners = [BatchRollout(self.tasks[0].model, nthread=0) for _ in range(n_threads)]
         self._executor = ThreadPoolExecutor(max_workers=n_threads - 1) if n_threads > 1 else None
 
@@ -86,12 +90,12 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             while True:
                 with python:
                     chunk = next(queue, None)
-                    if chunk is None:
-                        return
-                    plan = self._plan_chunk(chunk)
-                states, sensordata = runner.run(*plan[-1])
+                if chunk is None:
+                    return
+                tasks = [self.tasks[i] for i in chunk]
+                type(tasks[0]).prepare(tasks, [self.actions[i] for i in chunk], runner, python)
                 with python:
-                    self._finish_chunk(chunk, plan, states, sensordata)
+                    self._step_chunk(chunk)
 
         futures = [self._executor.submit(work, runner) for runner in self._runners[1:]] if self._executor else []
         work(self._runners[0])
@@ -100,24 +104,12 @@ class BatchedRolloutVecEnv(DummyVecEnv):
         infos = [_copy_info(info) for info in self.buf_infos]
         return self._obs_from_buf(), np.copy(self.buf_rews), np.copy(self.buf_dones), infos
 
-    def _plan_chunk(self, chunk: list[int]) -> tuple[list[SegmentMujocoEnv], list, list, tuple]:
-        tasks = [self.tasks[i] for i in chunk]
-        actions = [self.actions[i] for i in chunk]
-        plans = _prepare(tasks, actions)
-        args = (np.stack([p[0] for p in plans]), [p[1] for p in plans], None, _warmstarts(tasks), [t.model for t in tasks])
-        return tasks, actions, plans, args
-
-    def _finish_chunk(self, chunk: list[int], plan: tuple, states: np.ndarray, sensordata: np.ndarray) -> None:
-        tasks, actions, plans, _ = plan
-        task_class = type(tasks[0])
-        if all(type(task) is task_class for task in tasks):
-            task_class.precompute_segments(tasks, states, sensordata)
-        for task, p, s, sd in zip(tasks, plans, states, sensordata, strict=True):
-            n = len(p[1])
-            task.provide_rollout(s[:n], sd[:n])
-        # DummyVecEnv.step_wait for these environments (the infos are copied by the caller)
-        for env_idx, action in zip(chunk, actions, strict=True):
-            obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(action)
+    def _step_chunk(self, chunk: list[int]) -> None:
+        """``DummyVecEnv.step_wait`` for these environments (the infos are copied by the caller)."""
+        for env_idx in chunk:
+            obs, self.buf_rews[env_idx], terminated, truncated, self.buf_infos[env_idx] = self.envs[env_idx].step(
+                self.actions[env_idx]
+            )
             self.buf_dones[env_idx] = terminated or truncated
             self.buf_infos[env_idx]["TimeLimit.truncated"] = truncated and not terminated
             if self.buf_dones[env_idx]:
@@ -133,18 +125,3 @@ class BatchedRolloutVecEnv(DummyVecEnv):
             self._executor = None
         for runner in self._runners:
             runner.close()
-
-
-def _prepare(tasks: list[SegmentMujocoEnv], actions: list[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
-    task_class = type(tasks[0])
-    if all(type(task) is task_class for task in tasks):
-        return task_class.prepare_segments(tasks, actions)
-    return [task.prepare_segment(action) for task, action in zip(tasks, actions, strict=True)]
-
-
-def _warmstarts(tasks: list[SegmentMujocoEnv]) -> np.ndarray | None:
-    warmstarts = [task.segment_warmstart() for task in tasks]
-    if all(w is None for w in warmstarts):
-        return None
-    nv = tasks[0].model.nv
-    return np.stack([np.zeros(nv) if w is None else w for w in warmstarts])

@@ -72,7 +72,6 @@ class BatchRollout:
         initial_states: np.ndarray,
         controls: np.ndarray | Sequence[np.ndarray],
         nstep: int | None = None,
-        warmstarts: np.ndarray | None = None,
         models: Sequence[mujoco.MjModel] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Roll out ``B`` trajectories.
@@ -81,7 +80,6 @@ class BatchRollout:
         :param controls: ``(B, T, nu)`` array, or ``B`` arrays of shapes ``(T_i, nu)``; shorter sequences are padded
             with their last row up to ``nstep`` (the padding only affects steps after ``T_i``).
         :param nstep: number of steps (default: the longest control sequence).
-        :param warmstarts: optional ``(B, nv)`` ``qacc_warmstart`` values (default zeros).
         :param models: one model per trajectory (default: this runner's model for all); they must have the same
             sizes as this runner's model.
         :return: ``states (B, nstep, nstate)`` after each step and ``sensordata (B, nstep, nsensordata)``.
@@ -110,8 +108,6 @@ class BatchRollout:
             raise ValueError(f"controls have {ctrl.shape[2]} columns, the model has {nu} actuators")
         states = np.empty((n_batch, nstep, self.layout.size))
         sensordata = np.empty((n_batch, nstep, self.model.nsensordata))
-        if warmstarts is not None:
-            warmstarts = np.ascontiguousarray(np.atleast_2d(warmstarts), dtype=np.float64)
         if self._pool is None:  # closed before: start again
             self._pool = mj_rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         if nstep > 0:
@@ -124,7 +120,6 @@ class BatchRollout:
                 control_spec=_CTRL,
                 skip_checks=True,
                 nstep=nstep,
-                initial_warmstart=warmstarts,
                 state=states,
                 sensordata=sensordata,
             )

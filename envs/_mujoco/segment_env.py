@@ -2,32 +2,34 @@
 
 In the thesis's tasks the action fixes the controller's whole plan for a while: a dart trial, or a 0.3 s segment
 of a quadruped trial. Such a segment is simulated by ``mujoco.rollout`` in C, and the environment only works in
-Python before (plan) and after (read out). A subclass implements
+Python before (plan) and after (read out). One class method, :meth:`SegmentMujocoEnv.simulate`, does all three
+for a batch of environments: ``step`` calls it with a batch of one,
+:class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv` with all its sub-environments of equal
+:attr:`~SegmentMujocoEnv.batch_key` (through :meth:`SegmentMujocoEnv.prepare`; the environment's own ``step``,
+called through any wrappers, then returns the prepared result if it receives the action it was prepared with).
+A subclass implements either
 
-* :meth:`SegmentMujocoEnv.plan_segment` ``(action) -> (initial_state, control)``: the full physics state the
-  segment starts from (``mjSTATE_FULLPHYSICS``) and its control sequence ``(T, nu)``, row ``t`` applied during
-  step ``t``. All of the segment's environment noise is drawn here, from ``self.np_random``, and whatever
-  :meth:`finish_segment` needs is kept on ``self``.
-* :meth:`SegmentMujocoEnv.finish_segment` ``(states, sensordata) -> (obs, reward, terminated, truncated, info)``:
-  reads the rollout's ``(T, nstate)`` states after each step (and sensor values) and returns the usual tuple.
-* optionally :meth:`SegmentMujocoEnv.segment_warmstart` (``qacc_warmstart`` for the segment; default zeros).
-* optionally the class methods :meth:`SegmentMujocoEnv.plan_segments` and
-  :meth:`SegmentMujocoEnv.precompute_segments`, vectorised versions over many environments for the batched
-  VecEnv (defaults: one by one / nothing); they must give bit-identical results to the one-by-one path.
+* the vectorised pair :meth:`SegmentMujocoEnv.plan` ``(envs, actions) -> SegmentPlan`` (a frozen dataclass: the
+  start states, controls and whatever the read-out needs; all the environment noise is drawn here, from each
+  environment's ``np_random``) and :meth:`SegmentMujocoEnv.read_out` ``(envs, plan, states, sensordata)`` -> one
+  outcome per environment, without side effects, plus :meth:`SegmentMujocoEnv.conclude` ``(outcome)`` -> the step
+  tuple, which applies them; or
+* the one-environment pair :meth:`SegmentMujocoEnv.plan_segment` ``(action) -> (initial_state, control)`` and
+  :meth:`SegmentMujocoEnv.finish_segment` ``(states, sensordata) -> (obs, reward, terminated, truncated, info)``,
+  which the defaults of the three call one environment at a time.
 
-``step`` is then plan -> one rollout -> finish. :class:`~envs._mujoco.batched_vec_env.BatchedRolloutVecEnv` runs
-the same plan and finish for every sub-environment around batched rollouts (one per thread); it hands each
-environment its slice through :meth:`prepare_segment` / :meth:`provide_rollout`, and the environment's own
-``step`` (called through any wrappers, e.g. ``Monitor``) uses it if it receives the action it was prepared with.
-If a wrapper changed the action, the random generator is rewound and the segment re-planned and simulated alone,
-so the result is always what the unbatched environment would produce. With several threads, different
-environments may be stepped on different threads (never one environment on two), so instances must not share
-mutable state.
+The vectorised versions must give every environment bit-identical results whatever the batch (the equality of
+the batched VecEnv with ``DummyVecEnv`` rests on it). If a wrapper changed the action, the random generator is
+rewound and the segment simulated alone, so the result is always what the unbatched environment would produce.
+With several threads, different batches may be simulated on different threads (never one environment on two),
+so instances must not share mutable state.
 """
 
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
+from contextlib import AbstractContextManager, nullcontext
+from dataclasses import dataclass
 from typing import Any, Self, SupportsFloat
 
 import gymnasium as gym
@@ -36,7 +38,9 @@ import numpy as np
 
 from envs._mujoco.rollout import BatchRollout, StateLayout
 
-__all__ = ["SegmentMujocoEnv", "make_offscreen_renderer"]
+__all__ = ["SegmentMujocoEnv", "SegmentPlan", "make_offscreen_renderer"]
+
+_NO_LOCK = nullcontext()
 
 
 def make_offscreen_renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
@@ -61,22 +65,16 @@ def make_offscreen_renderer(model: mujoco.MjModel, width: int, height: int) -> m
         gl_context.GLContext = default
 
 
-class _Pending:
-    """A segment prepared for a batched rollout: the validated action, the generator's state before planning (to
-    re-plan from the same noise) and, once provided, the rollout's result."""
+@dataclass(frozen=True)
+class SegmentPlan:
+    """A batch's planned segments; subclasses add what their read-out needs.
 
-    __slots__ = ("action", "rng_state", "sensordata", "states")
+    :param initial_states: ``(B, nstate)`` full physics states (``mjSTATE_FULLPHYSICS``) the segments start from.
+    :param controls: ``(B, T, nu)`` controls, or ``B`` arrays ``(T_i, nu)``; row ``t`` is applied during step ``t``.
+    """
 
-    def __init__(self, action: np.ndarray, rng_state: Mapping[str, Any]) -> None:
-        self.action, self.rng_state = action, rng_state
-        self.states: np.ndarray | None = None
-        self.sensordata: np.ndarray | None = None
-
-    def result_for(self, action: Any) -> tuple[np.ndarray, np.ndarray] | None:
-        """The provided rollout's ``(states, sensordata)`` if it was prepared with ``action``, else ``None``."""
-        if self.states is None or self.sensordata is None or not np.array_equal(self.action, action):
-            return None
-        return self.states, self.sensordata
+    initial_states: np.ndarray
+    controls: np.ndarray | Sequence[np.ndarray]
 
 
 class SegmentMujocoEnv(gym.Env):
@@ -108,43 +106,80 @@ class SegmentMujocoEnv(gym.Env):
         self._width, self._height, self._camera = width, height, camera
         self._renderer: mujoco.Renderer | None = None
         self._runner = BatchRollout(model, nthread=0)
-        self._pending: _Pending | None = None
+        self._pending: tuple[np.ndarray, Mapping[str, Any], Any] | None = None  # (action, generator state, outcome)
+        self.batch_key: Hashable = None
+        """Environments of one class and equal ``batch_key`` are simulated together by the batched VecEnv."""
 
     # ----------------------------------------------------------------------------------------------- subclass API
     def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Draw the segment's noise and return ``(initial_state, control)``; see the module docstring."""
+        """Draw the segment's noise and return ``(initial_state, control)`` (used by the default :meth:`plan`)."""
         raise NotImplementedError
 
     def finish_segment(
         self, states: np.ndarray, sensordata: np.ndarray
     ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Turn the segment's ``(T, nstate)`` states and ``(T, nsensordata)`` sensor values into a step result."""
+        """Turn the segment's ``(T, nstate)`` states and ``(T, nsensordata)`` sensor values into a step result
+        (used by the default :meth:`conclude`)."""
         raise NotImplementedError
 
-    def segment_warmstart(self) -> np.ndarray | None:
-        """``qacc_warmstart`` the segment starts with (``None``: zeros)."""
-        return None
-
-    # Optional vectorised versions for the batched VecEnv. A subclass may override them to do the numerical work
-    # of many environments in fewer numpy calls, provided every environment gets bit-identical results to its own
-    # plan_segment / finish_segment (the equality with DummyVecEnv rests on it).
     @classmethod
-    def plan_segments(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
-        """``plan_segment`` of each environment (validated actions); default: one by one."""
-        return [env.plan_segment(action) for env, action in zip(envs, actions, strict=True)]
+    def plan(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> SegmentPlan:
+        """The segments of a batch for validated actions; default: :meth:`plan_segment` one by one."""
+        starts, controls = zip(*(env.plan_segment(a) for env, a in zip(envs, actions, strict=True)), strict=True)
+        return SegmentPlan(np.stack(starts), list(controls))
 
     @classmethod
-    def precompute_segments(cls, envs: Sequence[Self], states: np.ndarray, sensordata: np.ndarray) -> None:
-        """Called after a batched rollout, before each environment's ``finish_segment``; default: nothing.
+    def read_out(cls, envs: Sequence[Self], plan: SegmentPlan, states: np.ndarray, sensordata: np.ndarray) -> list[Any]:
+        """Each environment's outcome of the rolled-out batch, without side effects; default: its own rows.
 
-        Must not change anything but caches that ``finish_segment`` reads (a re-planned segment discards them).
-
-        :param envs: the environments, in batch order.
-        :param states: ``(B, T, nstate)`` rollout states (rows after an environment's own control length are padding).
+        :param states: ``(B, T, nstate)`` states after each step (rows after a segment's own length are padding).
         :param sensordata: ``(B, T, nsensordata)``.
         """
+        return [(s[: len(c)], sd[: len(c)]) for s, sd, c in zip(states, sensordata, plan.controls, strict=True)]
+
+    def conclude(self, outcome: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Apply an outcome of :meth:`read_out` to this environment; the step's result. Default: :meth:`finish_segment`."""
+        return self.finish_segment(*outcome)
 
     # ------------------------------------------------------------------------------------------------- stepping
+    @classmethod
+    def simulate(
+        cls,
+        envs: Sequence[Self],
+        actions: Sequence[np.ndarray],
+        runner: BatchRollout,
+        lock: AbstractContextManager[Any] = _NO_LOCK,
+    ) -> list[Any]:
+        """Plan, roll out and read out the segments of environments of one :attr:`batch_key`.
+
+        :param envs: the environments.
+        :param actions: their validated actions.
+        :param runner: the rollout pool.
+        :param lock: held while planning and reading out (Python), released during the rollout (C).
+        :return: the outcomes of :meth:`read_out`.
+        """
+        with lock:
+            plan = cls.plan(envs, actions)
+        states, sensordata = runner.run(plan.initial_states, plan.controls, models=[env.model for env in envs])
+        with lock:
+            return cls.read_out(envs, plan, states, sensordata)
+
+    @classmethod
+    def prepare(
+        cls,
+        envs: Sequence[Self],
+        actions: Sequence[Any],
+        runner: BatchRollout,
+        lock: AbstractContextManager[Any] = _NO_LOCK,
+    ) -> None:
+        """:meth:`simulate` a batch ahead of each environment's :meth:`step`, which then returns its outcome."""
+        with lock:
+            actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
+            rng_states = [env.np_random.bit_generator.state for env in envs]
+        outcomes = cls.simulate(envs, actions, runner, lock)
+        for env, action, rng_state, outcome in zip(envs, actions, rng_states, outcomes, strict=True):
+            env._pending = (action, rng_state, outcome)
+
     def validate_action(self, action: Any) -> np.ndarray:
         """The action as a float64 array of the action space's shape; ``ValueError`` if it has non-finite entries."""
         action = np.asarray(action, dtype=np.float64)
@@ -158,57 +193,20 @@ class SegmentMujocoEnv(gym.Env):
             raise ValueError(f"the action must be finite, got {action}")
         return action
 
-    def prepare_segment(self, action: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Plan the segment for a batched rollout; the next :meth:`step` with this action will use its result."""
-        return self.prepare_segments([self], [action])[0]
-
-    @classmethod
-    def prepare_segments(cls, envs: Sequence[Self], actions: Sequence[Any]) -> list[tuple[np.ndarray, np.ndarray]]:
-        """:meth:`prepare_segment` for several environments of this class, through :meth:`plan_segments`."""
-        actions = [env.validate_action(a) for env, a in zip(envs, actions, strict=True)]
-        rng_states = [env.np_random.bit_generator.state for env in envs]
-        plans = cls.plan_segments(envs, actions)
-        for env, action, rng_state in zip(envs, actions, rng_states, strict=True):
-            env._pending = _Pending(action, rng_state)
-        return plans
-
-    def provide_rollout(self, states: np.ndarray, sensordata: np.ndarray) -> None:
-        """Hand over the batched rollout's result for the prepared segment."""
-        if self._pending is None:
-            raise RuntimeError("provide_rollout() without prepare_segment()")
-        self._pending.states, self._pending.sensordata = states, sensordata
-
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Plan, simulate and read out one segment (or read out a prepared batched one)."""
+        """Simulate one segment (or take the prepared one) and conclude it."""
+        action = self.validate_action(action)
         pending, self._pending = self._pending, None
-        # the action may equal the validated one it was prepared with as given, or only once validated
-        result = None if pending is None else pending.result_for(action)
-        if result is None:
-            action = self.validate_action(action)
-            result = None if pending is None else pending.result_for(action)
-            if result is None:
-                result = self._simulate_alone(action, pending)
-        return self.finish_segment(*result)
-
-    def _simulate_alone(self, action: np.ndarray, pending: "_Pending | None") -> tuple[np.ndarray, np.ndarray]:
-        if pending is not None:  # a wrapper changed the action: plan again from the same noise
-            self.np_random.bit_generator.state = pending.rng_state
-        self.discard_precomputed()
-        initial_state, control = self.plan_segment(action)
-        warmstart = self.segment_warmstart()
-        states, sensordata = self._runner.run(
-            initial_state[None], [control], warmstarts=None if warmstart is None else warmstart[None]
-        )
-        return states[0], sensordata[0]
-
-    def discard_precomputed(self) -> None:
-        """Drop caches of :meth:`precompute_segments` (override together with it)."""
+        if pending is not None and np.array_equal(pending[0], action):
+            return self.conclude(pending[2])
+        if pending is not None:  # a wrapper changed the action: simulate again from the same noise
+            self.np_random.bit_generator.state = pending[1]
+        return self.conclude(type(self).simulate([self], [action], self._runner)[0])
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Seed the generator (when ``seed`` is given) and drop any prepared segment; subclasses add the rest."""
         super().reset(seed=seed, options=options)
         self._pending = None
-        self.discard_precomputed()
         return np.zeros(0), {}
 
     # ------------------------------------------------------------------------------------------------ rendering

@@ -172,6 +172,7 @@ sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``va
 """
 
 import functools
+from dataclasses import dataclass
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Self
@@ -186,7 +187,7 @@ from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynami
 from envs._mujoco.ou_noise import OUParams, ou_from_normals, sample_ou
 from envs._mujoco.pd_control import NoisyPDActuation
 from envs._mujoco.rollout import BatchRollout
-from envs._mujoco.segment_env import SegmentMujocoEnv
+from envs._mujoco.segment_env import SegmentMujocoEnv, SegmentPlan
 from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
 from envs.dart.flight import Flight, fly_to_board
 from envs.dart.path import SplinePath
@@ -265,6 +266,20 @@ def release_features(release_time: float, degree: int = 3) -> np.ndarray:
     """
     r = (release_time - NOMINAL_RELEASE_TIME) / RELEASE_TIME_STD
     return r ** np.arange(1, degree + 1, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class ThrowPlan(SegmentPlan):
+    """Planned throws of a batch (batch axis first), from :meth:`DartEnv.plan` to :meth:`DartEnv.read_out`.
+
+    :param release_time: ``(B,)`` release times (s).
+    :param q_des: ``(B, n_max + 1, 3)`` desired joint angles at the samples (rad).
+    :param sensor_noise: ``(B, n_max + 1, 3)`` noise of the sensed angles (rad); ``None`` in Dart0.
+    """
+
+    release_time: np.ndarray
+    q_des: np.ndarray
+    sensor_noise: np.ndarray | None
 
 
 class DartEnv(SegmentMujocoEnv, EzPickle):
@@ -370,41 +385,27 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         mujoco.mj_resetData(model, self.data)
         self.data.qpos[:] = COCKED_POSTURE
         self._initial_state = self.layout.state_of(model, self.data)
-        self._plan: dict[str, Any] | None = None
         self._rbf_basis = None if self.encoder is None else self.encoder.rbfs.basis(self.sample_times)
         # environments with equal configurations are vectorised together
-        self._config = (variant, n_rbf, dynamics, self.sensor_noise_std, scale, self.sensor_encoding, self.release_degree)
+        self.batch_key = (variant, n_rbf, dynamics, self.sensor_noise_std, scale, self.sensor_encoding, self.release_degree)
         self.last_trial: dict[str, Any] | None = None
 
     # -------------------------------------------------------------------------------------------- gym interface
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         """Start a trial in the cocked posture; ``seed`` seeds the actuator, sensor and release-time noise."""
         super().reset(seed=seed, options=options)
-        self._plan = None
         self.data.qpos[:] = COCKED_POSTURE
         self.data.qvel[:] = 0.0
         self.data.mocap_pos[:] = self.model.body("dart").pos
         return self._observation(COCKED_POSTURE, np.zeros(3), 0.0), {}
 
-    def plan_segment(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Desired path, actuator noise, release time and sensor noise of one trial; the control sequence."""
-        return type(self).plan_segments([self], [action])[0]
-
     @classmethod
-    def plan_segments(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> list[tuple[np.ndarray, np.ndarray]]:
-        """:meth:`plan_segment` of several environments at once (bit-identical to one by one).
+    def plan(cls, envs: Sequence[Self], actions: Sequence[np.ndarray]) -> ThrowPlan:
+        """The throws of environments of one configuration: desired paths, noise, release times and controls.
 
         Every environment draws from its own generator, in the order: multiplicative-noise normals, additive-noise
         normals, sensor noise, release-time offset. The arithmetic is elementwise over the batch.
         """
-        groups = cls._groups(envs)
-        if len(groups) > 1:
-            plans: list = [None] * len(envs)
-            for members in groups:
-                group_plans = cls.plan_segments([envs[i] for i in members], [actions[i] for i in members])
-                for i, plan in zip(members, group_plans, strict=True):
-                    plans[i] = plan
-            return plans
         env0 = envs[0]
         n_batch, n_steps, dt = len(envs), env0.n_max, env0.dt
         release = np.full(n_batch, NOMINAL_RELEASE_TIME)
@@ -438,139 +439,94 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         q_des[:] = basis[None, :, 0, None] * COCKED_POSTURE
         for k in range(N_KNOTS):
             q_des += basis[None, :, 1 + k, None] * knots[:, None, :, k]
-        controls = env0.pd.controls(q_des[:, :n_steps], zeta, xi)
         # every trial runs to the latest possible release: equal lengths make batched and single runs identical
-        for b, env in enumerate(envs):
-            env._plan = {
-                "release_time": float(release[b]),
-                "n_steps": int(np.ceil(release[b] / dt - 1e-9)),
-                "q_des": q_des[b],
-                "sensor_noise": None if sensor_noise is None else sensor_noise[b],
-            }
-        return [(env._initial_state, controls[b]) for b, env in enumerate(envs)]
+        controls = env0.pd.controls(q_des[:, :n_steps], zeta, xi)
+        initial_states = np.stack([env._initial_state for env in envs])
+        return ThrowPlan(initial_states, controls, release, q_des, sensor_noise)
 
     @classmethod
-    def precompute_segments(cls, envs: Sequence[Self], states: np.ndarray, sensordata: np.ndarray) -> None:
-        """Joint trajectories, raw sensor streams and sensor encodings of a batch (bit-identical to one by one)."""
-        groups = cls._groups(envs)
-        if len(groups) > 1:
-            for members in groups:
-                cls.precompute_segments([envs[i] for i in members], states[members], sensordata[members])
-            return
-        env0 = envs[0]
-        plans = [env._planned() for env in envs]
-        n_steps, layout = env0.n_max, env0.layout
+    def read_out(cls, envs: Sequence[Self], plan: SegmentPlan, states: np.ndarray, sensordata: np.ndarray) -> list[Any]:
+        """Release, flight, score and sensor encoding of each throw; the encoding is vectorised over the batch."""
+        assert isinstance(plan, ThrowPlan)
+        env0, n_batch = envs[0], len(envs)
+        n_max, layout, dt = env0.n_max, env0.layout, env0.dt
         # joint states at the samples 0 .. n_max (the initial state first); qpos and qvel are adjacent
-        joint_states = np.empty((len(envs), n_steps + 1, 6))
+        joint_states = np.empty((n_batch, n_max + 1, 6))
         joint_states[:, 0, :3], joint_states[:, 0, 3:] = COCKED_POSTURE, 0.0
-        joint_states[:, 1:] = states[:, :n_steps, layout.qpos.start : layout.qvel.stop]
-        # divergence up to each trial's release, vectorised: the first bad step must come after it
-        window = states[:, :n_steps]
-        times = env0.dt * np.arange(1, n_steps + 1)
+        joint_states[:, 1:] = states[:, :n_max, layout.qpos.start : layout.qvel.stop]
+        # divergence up to each trial's release (trajectory_diverged, vectorised): the first bad step must come after it
+        window = states[:, :n_max]
         bad = ~np.isfinite(window).all(axis=2)
         with np.errstate(invalid="ignore"):
-            bad |= np.abs(window[:, :, layout.time] - times) > 1e-6 * env0.dt + 1e-9
+            bad |= np.abs(window[:, :, layout.time] - dt * np.arange(1, n_max + 1)) > 1e-6 * dt + 1e-9
             bad |= (np.abs(window[:, :, layout.qvel]) > _QVEL_LIMIT).any(axis=2)
-        first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), n_steps)
-        for b, plan in enumerate(plans):
-            plan["joint_states"] = joint_states[b]
-            plan["diverged"] = bool(first_bad[b] < plan["n_steps"])
-        if not env0.noisy:
-            return
-        qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
-        q_sensed = qpos + np.stack([plan["sensor_noise"] for plan in plans])
-        tau_cmd = env0.pd.commanded_torque(np.stack([plan["q_des"] for plan in plans]), qpos, qvel)
+        first_bad = np.where(bad.any(axis=1), bad.argmax(axis=1), n_max)
+        n_steps = [int(np.ceil(t / dt - 1e-9)) for t in plan.release_time]
         # each encoding uses the samples up to its release, 0 .. floor(t_release / dt)
-        last = np.array([min(int(np.floor(plan["release_time"] / env0.dt + 1e-9)), n_steps) for plan in plans])
-        features = np.zeros((len(envs), 0))
-        if env0.encoder is not None and env0._rbf_basis is not None:  # both exist for a sensed variant
-            with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) later
-                features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
-        for b, plan in enumerate(plans):
-            plan["encoding"] = (features[b], q_sensed[b, : last[b] + 1].copy(), tau_cmd[b, : last[b] + 1].copy())
-
-    def discard_precomputed(self) -> None:
-        """Forget the planned trial (it is re-planned)."""
-        self._plan = None
-
-    def _planned(self) -> dict[str, Any]:
-        if self._plan is None:
-            raise RuntimeError("no planned trial: plan_segment() comes first")
-        return self._plan
-
-    @classmethod
-    def _groups(cls, envs: Sequence["DartEnv"]) -> list[list[int]]:
-        """Indices of environments with the same configuration (only those are vectorised together)."""
-        groups: dict[tuple, list[int]] = {}
-        for i, env in enumerate(envs):
-            groups.setdefault(env._config, []).append(i)
-        return list(groups.values())
-
-    def finish_segment(self, states: np.ndarray, sensordata: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
-        """Release the dart, fly it to the board, score it and encode the sensors."""
-        if self._plan is None:
-            raise RuntimeError("finish_segment() without plan_segment()")
-        if "joint_states" not in self._plan:  # not precomputed by a batched VecEnv: compute it alone
-            type(self).precompute_segments([self], states[None], sensordata[None])
-        plan, self._plan = self._plan, None
-        n_steps, release_time = plan["n_steps"], plan["release_time"]
-        qpos, qvel = plan["joint_states"][: n_steps + 1, :3], plan["joint_states"][: n_steps + 1, 3:]
-        diverged = plan["diverged"]  # as trajectory_diverged(states[:n_steps], ...), computed in the batch
-
-        if diverged:
-            q_rel, v_rel = np.nan_to_num(qpos[-1]), np.zeros(3)
-            position, velocity = np.zeros(3), np.zeros(3)
-            flight = Flight(False, float("nan"), float("inf"), float("nan"))
-        else:
-            # release between samples i and i + 1, linearly interpolated so the score is continuous in the time
-            s = release_time / self.dt
-            i = min(int(np.floor(s + 1e-9)), n_steps)
-            frac = s - i if i < n_steps else 0.0
-            j = min(i + 1, n_steps)
-            q_rel = (1.0 - frac) * qpos[i] + frac * qpos[j]
-            v_rel = (1.0 - frac) * qvel[i] + frac * qvel[j]
-            position, velocity = self.tip_state(q_rel, v_rel)
-            flight = fly_to_board(position, velocity, self.board_x, BOARD_CENTRE_HEIGHT, self.gravity)
-        if flight.reached:
-            score = -(min(abs(flight.miss), MISS_CAP) ** 2)
-        else:
-            score = -(MISS_CAP**2)
-
-        info: dict[str, Any] = {
-            "score": float(score),
-            # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
-            "miss": max(-MISS_CAP, min(MISS_CAP, flight.miss)) if flight.reached else -MISS_CAP,
-            "reached_board": flight.reached,
-            "diverged": diverged,
-            "release_time": release_time,
-            "release_position": position,
-            "release_velocity": velocity,
-        }
-        features = []
-        if self.sensor_encoding == "release":
-            features.append(release_features(release_time, self.release_degree))
-        elif self.sensor_encoding == "release+vpe":  # the v0 encoding: the offset in seconds, then the errors
-            features.append(np.array([release_time - NOMINAL_RELEASE_TIME]))
-        if self.noisy:
-            encoded, info["sensed_qpos"], info["commanded_torque"] = plan["encoding"]
-            if self.encoder is not None:
-                if diverged or not np.isfinite(encoded).all():
-                    encoded = np.zeros(self.encoder.dim)
-                features.append(encoded)
+        last = np.array([min(int(np.floor(t / dt + 1e-9)), n_max) for t in plan.release_time])
+        features = np.zeros((n_batch, 0))
+        if env0.noisy:
+            assert plan.sensor_noise is not None
+            qpos, qvel = joint_states[..., :3], joint_states[..., 3:]
+            q_sensed = qpos + plan.sensor_noise
+            tau_cmd = env0.pd.commanded_torque(plan.q_des, qpos, qvel)
+            if env0.encoder is not None and env0._rbf_basis is not None:  # both exist for a sensed variant
+                with np.errstate(all="ignore"):  # diverged trajectories are caught (and their features replaced) below
+                    features, _ = env0.encoder.encode_batch(q_sensed, tau_cmd, last, env0._rbf_basis)
+        outcomes = []
+        for b, env in enumerate(envs):
+            n, release_time = n_steps[b], float(plan.release_time[b])
+            qpos, qvel = joint_states[b, : n + 1, :3], joint_states[b, : n + 1, 3:]
+            diverged = bool(first_bad[b] < n)
             if diverged:
-                info["sensed_qpos"] = np.nan_to_num(info["sensed_qpos"], posinf=0.0, neginf=0.0)
-                info["commanded_torque"] = np.nan_to_num(info["commanded_torque"], posinf=0.0, neginf=0.0)
-        info["sensors"] = np.concatenate(features) if features else np.zeros(0)
-        self.last_trial = {
-            "qpos": qpos,
-            "release_time": release_time,
-            "flight": flight,
-            "position": position,
-            "velocity": velocity,
-        }
-        self.data.qpos[:] = q_rel
-        self.data.qvel[:] = v_rel
-        return self._observation(q_rel, v_rel, release_time), float(score), True, False, info
+                q_rel, v_rel = np.nan_to_num(qpos[-1]), np.zeros(3)
+                position, velocity = np.zeros(3), np.zeros(3)
+                flight = Flight(False, float("nan"), float("inf"), float("nan"))
+            else:
+                # release between samples i and i + 1, linearly interpolated so the score is continuous in the time
+                s = release_time / dt
+                i = min(int(np.floor(s + 1e-9)), n)
+                frac = s - i if i < n else 0.0
+                j = min(i + 1, n)
+                q_rel = (1.0 - frac) * qpos[i] + frac * qpos[j]
+                v_rel = (1.0 - frac) * qvel[i] + frac * qvel[j]
+                position, velocity = env.tip_state(q_rel, v_rel)
+                flight = fly_to_board(position, velocity, env.board_x, BOARD_CENTRE_HEIGHT, env.gravity)
+            score = -(min(abs(flight.miss), MISS_CAP) ** 2) if flight.reached else -(MISS_CAP**2)
+            info: dict[str, Any] = {
+                "score": float(score),
+                # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
+                "miss": max(-MISS_CAP, min(MISS_CAP, flight.miss)) if flight.reached else -MISS_CAP,
+                "reached_board": flight.reached,
+                "diverged": diverged,
+                "release_time": release_time,
+                "release_position": position,
+                "release_velocity": velocity,
+            }
+            sensors = []
+            if env.sensor_encoding == "release":
+                sensors.append(release_features(release_time, env.release_degree))
+            elif env.sensor_encoding == "release+vpe":  # the v0 encoding: the offset in seconds, then the errors
+                sensors.append(np.array([release_time - NOMINAL_RELEASE_TIME]))
+            if env.noisy:
+                info["sensed_qpos"] = q_sensed[b, : last[b] + 1].copy()
+                info["commanded_torque"] = tau_cmd[b, : last[b] + 1].copy()
+                if env.encoder is not None:
+                    encoded = features[b]
+                    sensors.append(np.zeros(env.encoder.dim) if diverged or not np.isfinite(encoded).all() else encoded)
+                if diverged:
+                    info["sensed_qpos"] = np.nan_to_num(info["sensed_qpos"], posinf=0.0, neginf=0.0)
+                    info["commanded_torque"] = np.nan_to_num(info["commanded_torque"], posinf=0.0, neginf=0.0)
+            info["sensors"] = np.concatenate(sensors) if sensors else np.zeros(0)
+            trial = {"qpos": qpos, "release_time": release_time, "flight": flight, "position": position, "velocity": velocity}
+            outcomes.append((env._observation(q_rel, v_rel, release_time), float(score), info, trial, (q_rel, v_rel)))
+        return outcomes
+
+    def conclude(self, outcome: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Keep the throw for ``film_last_trial`` and the arm at the release for ``render``; the step's result."""
+        obs, score, info, self.last_trial, (q_rel, v_rel) = outcome
+        self.data.qpos[:], self.data.qvel[:] = q_rel, v_rel
+        return obs, score, True, False, info
 
     # ----------------------------------------------------------------------------------------------- rendering
     def film_last_trial(self, n_arm: int = 8, n_flight: int = 4) -> list[np.ndarray]:
