@@ -172,8 +172,8 @@ sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``va
 """
 
 import functools
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Self
 
