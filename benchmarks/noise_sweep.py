@@ -1,6 +1,7 @@
 """Where do the thesis's dart1 statements hold together? Gradient accuracy against Dart1's actuator-noise scale.
 
-Run ``python benchmarks/noise_sweep.py [--scales 0 0.125 0.25 0.5 1 2] [--batches B] [--seed S] [--policies ...]``.
+Run ``python benchmarks/noise_sweep.py [--scales 0 0.125 0.25 0.5 1 2] [--batches B] [--seed S] [--policies ...]
+[--env-kwargs JSON]``.
 
 For each ``actuator_noise_scale`` (the factor on the stationary stds of the multiplicative and additive OU
 noise, ``gym.make("Dart1-v0", actuator_noise_scale=s)``; the sensed angles' noise is left alone) and each fixed
@@ -27,6 +28,7 @@ when it lies below, "~" otherwise):
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -92,18 +94,18 @@ def verdict(ratio: list[float]) -> str:
     return "yes" if ratio[1] > 1.0 else "no" if ratio[2] < 1.0 else "~"
 
 
-def sweep(policy: str, scales: list[float], n_batches: int, seed: int) -> None:
+def sweep(policy: str, scales: list[float], n_batches: int, seed: int, env_kwargs: dict[str, Any]) -> None:
     s = task_settings(ENV_ID)
     theta = s["theta"] if policy == "initial" else partly_learned_policy("dart", s["theta"])
-    print(f"\n### {ENV_ID}, {policy} policy, n = {s['n']}, {n_batches} batches per level\n")
+    print(f"\n### {ENV_ID} {env_kwargs or ''}, {policy} policy, n = {s['n']}, {n_batches} batches per level\n")
     header = " | ".join(f"{x} / {y}" for x, y in COMPARISONS)
     print(f"| scale | expl R^2 | {header} | 4.7 | 5.6/5.7 | s |")
     print("|---" * (len(COMPARISONS) + 5) + "|")
     cosine_rows = []
     for scale in scales:
         start = time.perf_counter()
-        env_kwargs = {"actuator_noise_scale": scale}
-        batches = collect_batches(ENV_ID, env_kwargs, theta, s["std"], s["n"], n_batches, s["resample"], seed)
+        kwargs = {**env_kwargs, "actuator_noise_scale": scale}
+        batches = collect_batches(ENV_ID, kwargs, theta, s["std"], s["n"], n_batches, s["resample"], seed)
         references = np.array([pooled_reference(batches, j, s["std"]) for j in range(len(batches))])
         result = errors_and_cosines(batches, references, s["std"])
         ratios = {(x, y): summarize_ratio(result[y][0], result[x][0], seed) for x, y in COMPARISONS}
@@ -126,9 +128,10 @@ def main() -> None:
     parser.add_argument("--batches", type=int, default=200, help="batches of n trials per level and policy")
     parser.add_argument("--seed", type=int, default=1000)
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"], choices=["initial", "partly learned"])
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="other gym.make keywords, e.g. '{\"n_rbf\": 1}'")
     args = parser.parse_args()
     for policy in args.policies:
-        sweep(policy, args.scales, args.batches, args.seed)
+        sweep(policy, args.scales, args.batches, args.seed, args.env_kwargs)
 
 
 if __name__ == "__main__":
