@@ -152,6 +152,22 @@ So the environment's noise perturbs the score at least as much as the exploratio
 thesis's figure 5.5a). Gains were chosen first (tracking), then the exploration std (a few cm of miss), then the
 multiplicative noise (the main actuator noise effect; the additive part adds little at these levels) to exceed it.
 
+Noise level and the thesis's Dart1 statements (``python benchmarks/noise_sweep.py``: in-batch estimators at
+n = 12, 200 batches per level at the default policy, MSE(baseline) / MSE(RSM) and MSE(RSM) / MSE(rsm_sensor),
+``actuator_noise_scale`` s):
+
+    s                              0      0.125  0.15   0.2    0.25   0.5    1 (default)  2
+    exploration's share of Var f   0.99   0.96   0.95   0.92   0.88   0.65   0.24         0.03
+    RSM vs baseline                14.7   2.27   1.63   0.96   0.63   0.19   0.08         0.06
+    rsm_sensor vs RSM              0.46   0.91   0.92   0.85   0.92   0.77   0.91         0.83
+
+Figure 4.7's "RSM slightly better than the baseline on dart1" holds only near s = 0.15-0.2, where the
+exploration still causes over 90 % of the score's spread; figures 5.6/5.7's "the sensors help" holds at no
+level in-batch: with 9 features the regression has 19 unknowns at n = 12, and with ``n_rbf=1`` (3 features)
+``rsm_sensor`` only ties RSM (1.00 at s = 0.15 and 0.2) because at those levels there is little noise left to
+explain. The statements pull in opposite directions, so the default stays at s = 1, where the noise is large
+enough for the sensors to matter once they are learned across steps (``sensor_memory``, see the README).
+
 ## Vectorised use
 
 :class:`envs._mujoco.BatchedRolloutVecEnv` runs the trials of all its sub-environments in batched
