@@ -52,6 +52,7 @@ Writes OUT/peers.md (the tables), OUT/peers_<task>.png (curves with 95 % bands) 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
@@ -90,6 +91,23 @@ PPO_GRID = [dict(learning_rate=lr) for lr in (0.01, 0.03, 0.1)]
 SWIMMER_ARS_GRID = [dict(learning_rate=0.02, delta_std=0.01), dict(learning_rate=0.02, delta_std=0.05)]
 SWIMMER_CMA_GRID = [dict(sigma0=0.1), dict(sigma0=0.3)]
 SWIMMER_EVAL_EPISODES = 5
+# BO's box half-widths (in exploration stds around the initial plan, clipped to the action space): on both cannons
+# +-30 deg x +-60 m/s and +-60 deg x +-120 m/s (Cannon1's std is Cannon0's / sqrt(10)); on the darts +-0.1 and
+# +-0.3 rad per knot; on the quadrupeds +-0.25 and +-0.6 rad per joint (TuRBO, see _run_bo)
+BO_HALF_WIDTHS = {
+    "Cannon0": (30.0, 60.0),
+    "Cannon1": (30 * 10**0.5, 60 * 10**0.5),
+    "Dart": (10.0, 30.0),
+    "Quadruped": (25.0, 60.0),
+}
+BO_ACQS = {"Cannon": ("qlognei", "qucb"), "Dart": ("qlognei", "qucb"), "Quadruped": ("turbo",)}
+
+
+def bo_grid(task: str) -> list[dict[str, Any]]:
+    """The BO peer's grid on a task: box half-width x acquisition (TuRBO's Thompson sampling on the quadrupeds)."""
+    widths = next(v for k, v in BO_HALF_WIDTHS.items() if task.startswith(k))
+    acqs = next(v for k, v in BO_ACQS.items() if task.startswith(k))
+    return [dict(half_width=round(w, 1), acq=a) for a in acqs for w in widths]
 
 
 def default_out() -> Path:
@@ -206,7 +224,7 @@ def scaled_plan_env(env_id: str, std: np.ndarray):
 @dataclass
 class Job:
     task: str
-    method: str  # "rsm:<algo>" (thesis configs), "fast:<algo>" (fast configs), "ars", "cma", "ppo"
+    method: str  # "rsm:<algo>" (thesis configs), "fast:<algo>" (fast configs), "ars", "cma", "ppo", "bo"
     config: dict[str, Any] = field(default_factory=dict)
     seed: int = 0
     budget: int | None = None  # override (tests)
@@ -215,7 +233,12 @@ class Job:
     def label(self) -> str:
         if not self.config:
             return self.method
-        return self.method + "(" + ", ".join(f"{k}={v:g}" for k, v in self.config.items()) + ")"
+        return (
+            self.method
+            + "("
+            + ", ".join(f"{k}={v:g}" if isinstance(v, float | int) else f"{k}={v}" for k, v in self.config.items())
+            + ")"
+        )
 
 
 def _snapshot_callback(snaps: list, get_mean, per_trial: int):
@@ -343,6 +366,146 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
     env.close()
 
 
+def bo_box(task: str, half_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """The BO peer's search box: the initial plan +- ``half_width`` exploration stds, clipped to the action space."""
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    info = task_info(task)
+    space = gym.make(task).action_space
+    low = np.maximum(info["initial"] - half_width * info["std"], space.low.astype(np.float64))
+    high = np.minimum(info["initial"] + half_width * info["std"], space.high.astype(np.float64))
+    return low, high
+
+
+@dataclass
+class TurboState:
+    """TuRBO's trust region (Eriksson et al. 2019; the BoTorch tutorial's state machine): the side length (in the
+    box's unit cube) doubles after ``success_tolerance`` improving batches in a row and halves after
+    ``failure_tolerance`` failing ones; below ``length_min`` the region restarts at ``length_init``."""
+
+    dim: int
+    batch_size: int
+    length_init: float = 0.8
+    length_min: float = 0.5**7
+    length_max: float = 1.6
+    success_tolerance: int = 3  # the TuRBO paper's (the tutorial's 10 would never fire in 20 batches)
+    success_counter: int = 0
+    failure_counter: int = 0
+    best_value: float = -math.inf
+    restarts: int = 0
+    length: float = field(init=False)
+    failure_tolerance: int = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.length = self.length_init
+        self.failure_tolerance = math.ceil(max(4.0 / self.batch_size, self.dim / self.batch_size))
+
+    def update(self, batch_best: float) -> None:
+        if batch_best > self.best_value + 1e-3 * abs(self.best_value):
+            self.success_counter, self.failure_counter = self.success_counter + 1, 0
+        else:
+            self.success_counter, self.failure_counter = 0, self.failure_counter + 1
+        if self.success_counter == self.success_tolerance:
+            self.length, self.success_counter = min(2.0 * self.length, self.length_max), 0
+        elif self.failure_counter == self.failure_tolerance:
+            self.length, self.failure_counter = self.length / 2.0, 0
+        self.best_value = max(self.best_value, batch_best)
+        if self.length < self.length_min:
+            self.length, self.restarts = self.length_init, self.restarts + 1
+
+
+def _fit_gp(x, y, bounds):
+    from botorch.fit import fit_gpytorch_mll
+    from botorch.models import SingleTaskGP
+    from botorch.models.transforms import Normalize, Standardize
+    from gpytorch.mlls import ExactMarginalLogLikelihood
+
+    model = SingleTaskGP(x, y, input_transform=Normalize(x.shape[-1], bounds=bounds), outcome_transform=Standardize(1))
+    fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+    return model
+
+
+def _turbo_batch(model, x, best_u, state: TurboState, q: int, rng: np.random.Generator, bounds):
+    """Thompson sampling in the trust region around ``best_u`` (unit-cube coordinates), the tutorial's candidate set:
+    perturb each coordinate of the centre with probability min(1, 20 / d) by a Sobol point of the region."""
+    import torch as th
+    from botorch.generation import MaxPosteriorSampling
+    from torch.quasirandom import SobolEngine
+
+    d = x.shape[-1]
+    kernel = model.covar_module
+    lengthscale = getattr(kernel, "base_kernel", kernel).lengthscale.detach().reshape(-1).numpy()
+    weights = lengthscale / np.prod(lengthscale) ** (1.0 / d)  # geometric mean 1
+    lo = np.clip(best_u - weights * state.length / 2.0, 0.0, 1.0)
+    hi = np.clip(best_u + weights * state.length / 2.0, 0.0, 1.0)
+    n_cand = min(5000, max(1000, 100 * d))
+    sobol = SobolEngine(d, scramble=True, seed=int(rng.integers(2**31))).draw(n_cand).to(th.float64).numpy()
+    pert = lo + (hi - lo) * sobol
+    mask = rng.random((n_cand, d)) <= min(1.0, 20.0 / d)
+    mask[np.nonzero(~mask.any(axis=1))[0], rng.integers(0, d, size=int((~mask.any(axis=1)).sum()))] = True
+    cand_u = np.where(mask, pert, best_u)
+    cand = bounds[0] + th.as_tensor(cand_u) * (bounds[1] - bounds[0])
+    with th.no_grad():
+        return MaxPosteriorSampling(model=model, replacement=False)(cand, num_samples=q)
+
+
+def _run_bo(job: Job, n_trials_budget: int, snaps: list) -> None:
+    """Bayesian optimisation in the box of :func:`bo_box`: batches of the task's n trials, the first the initial plan
+    plus Sobol points; after each batch the recommended plan (the evaluated one with the best GP posterior mean)."""
+    import gymnasium as gym
+    import torch as th
+    from botorch.acquisition import qUpperConfidenceBound
+    from botorch.acquisition.logei import qLogNoisyExpectedImprovement
+    from botorch.optim import optimize_acqf
+    from botorch.sampling import SobolQMCNormalSampler
+    from torch.quasirandom import SobolEngine
+
+    import envs  # noqa: F401
+
+    th.manual_seed(job.seed)
+    rng = np.random.default_rng(job.seed)
+    info = task_info(job.task)
+    q, d = info["n"], info["d"]
+    low, high = bo_box(job.task, job.config["half_width"])
+    bounds = th.as_tensor(np.stack([low, high]), dtype=th.float64)
+    acq = job.config.get("acq", "turbo")
+    env = gym.make(job.task)
+    env.reset(seed=job.seed)
+    snaps.append((0, info["initial"].copy()))
+    first = SobolEngine(d, scramble=True, seed=job.seed).draw(q - 1).to(th.float64)
+    x = th.cat([th.as_tensor(info["initial"])[None], bounds[0] + first * (bounds[1] - bounds[0])])
+    state = TurboState(d, q) if acq == "turbo" else None
+    xs, ys = x[:0], th.zeros(0, 1, dtype=th.float64)
+    while xs.shape[0] + x.shape[0] <= n_trials_budget:
+        y = th.tensor([[episode_return(env, xi.numpy(), False)] for xi in x], dtype=th.float64)
+        xs, ys = th.cat([xs, x]), th.cat([ys, y])
+        model = _fit_gp(xs, ys, bounds)
+        with th.no_grad():
+            mean = model.posterior(xs).mean.reshape(-1)
+        best = int(th.argmax(mean))
+        snaps.append((xs.shape[0], xs[best].numpy().copy()))
+        if xs.shape[0] + q > n_trials_budget:
+            break
+        if state is not None:
+            if xs.shape[0] == q:  # the initial design sets the incumbent
+                state.best_value = float(y.max())
+            else:
+                state.update(float(y.max()))
+            best_u = ((xs[best] - bounds[0]) / (bounds[1] - bounds[0])).numpy()
+            x = _turbo_batch(model, xs, best_u, state, q, rng, bounds)
+            continue
+        sampler = SobolQMCNormalSampler(th.Size([64]), seed=int(rng.integers(2**31)))
+        if acq == "qlognei":
+            af = qLogNoisyExpectedImprovement(model, xs, sampler=sampler, prune_baseline=True)
+        else:
+            af = qUpperConfidenceBound(model, beta=job.config.get("beta", 4.0), sampler=sampler)
+        x, _ = optimize_acqf(af, bounds, q=q, num_restarts=2, raw_samples=64, options={"maxiter": 50, "seed": job.seed})
+        x = x.detach()
+    env.close()
+
+
 def run_job(job: Job) -> dict[str, Any]:
     """Run one (task, method, config, seed) and return its curve on the evaluation grid."""
     import torch as th
@@ -352,7 +515,7 @@ def run_job(job: Job) -> dict[str, Any]:
     start = time.perf_counter()
     n_budget = job.budget or budget(job.task)
     snaps: list[tuple[int, np.ndarray]] = []
-    runner = {"ars": _run_ars, "cma": _run_cma, "ppo": _run_ppo}.get(job.method, _run_rsm)
+    runner = {"ars": _run_ars, "cma": _run_cma, "ppo": _run_ppo, "bo": _run_bo}.get(job.method, _run_rsm)
     error = None
     try:
         runner(job, n_budget, snaps)
@@ -411,6 +574,8 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
             specs += [("cma", c) for c in cut(SWIMMER_CMA_GRID if swimmer else CMA_GRID)]
         if "ppo" in methods and not swimmer:
             specs += [("ppo", c) for c in cut(PPO_GRID)]
+        if "bo" in methods and not swimmer:
+            specs += [("bo", c) for c in cut(bo_grid(task))]
         jobs += [Job(task, m, c, s) for m, c in specs for s in range(seeds)]
     # slow ones first so the pool's tail is short
     return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
@@ -432,12 +597,13 @@ def final_mean(g: dict) -> float:
 
 
 def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
-    """task -> label -> {method, trials, curves (seeds x grid)}."""
+    """task -> label -> {method, trials, curves (seeds x grid), thesis, errors, seconds (wall time per run)}."""
     out: dict[str, dict[str, dict]] = {}
     for r in results:
-        empty = dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[])
+        empty = dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[], seconds=[])
         g = out.setdefault(r["task"], {}).setdefault(r["label"], empty)
         g["curves"].append(r["score"])
+        g["seconds"].append(r.get("seconds", math.nan))
         g["thesis"].append(r.get("score_thesis", [math.nan] * len(r["score"])))
         if r["error"]:
             g["errors"].append(r["error"])
@@ -471,7 +637,7 @@ def select(groups: dict[str, dict]) -> tuple[list[tuple[str, str]], str | None]:
             rows.append((fam, label))
         if fam not in best or final > best[fam][0]:
             best[fam] = (final, label)
-    rows += [(fam, best[fam][1]) for fam in ("ars", "cma", "ppo") if fam in best]
+    rows += [(fam, best[fam][1]) for fam in ("ars", "cma", "ppo", "bo") if fam in best]
     return rows, best.get("sb3-rsm", (None, None))[1]
 
 
@@ -497,8 +663,9 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
         "| method | "
         + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
         + f" | trials to {target:.4g} (median, seeds reaching) | seeds |"
+        + " s per run |"
         + (" V with the thesis's Sigma_e, after 100 % |" if thesis else ""),
-        "|---|" + "---|" * (len(cols) + 2 + thesis),
+        "|---|" + "---|" * (len(cols) + 3 + thesis),
     ]
     winner = max(rows, key=lambda r: final_mean(groups[r[1]]))[1]
     for _, label in rows:
@@ -517,16 +684,25 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
             name = f"**{name}**"
         err = f" ({len(g['errors'])} failed)" if g["errors"] else ""
         extra = f" {_fmt(*ci95(g['thesis'][:, -1]))} |" if thesis else ""
-        lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} |" + extra)
+        secs = f"{np.mean(g['seconds']):.3g}"
+        lines.append(f"| {name}{err} | " + " | ".join(cells) + f" | {reach_txt} | {len(g['curves'])} | {secs} |" + extra)
     lines.append("")
     lines.append(
         f"Winner by mean final score: {display(winner)}. Target = start + 90 % of the best "
-        "final mean's gain; ± = 95 % CI half-width over seeds (t distribution)."
+        "final mean's gain; ± = 95 % CI half-width over seeds (t distribution); s per run = mean wall time of one run "
+        "(its trials, updates and evaluations, on one core)."
     )
     return "\n".join(lines)
 
 
-SUMMARY_COLUMNS = (("fast", "sb3-rsm fast"), ("rsm", "sb3-rsm thesis"), ("ars", "ARS"), ("cma", "CMA-ES"), ("ppo", "PPO"))
+SUMMARY_COLUMNS = (
+    ("fast", "sb3-rsm fast"),
+    ("rsm", "sb3-rsm thesis"),
+    ("ars", "ARS"),
+    ("cma", "CMA-ES"),
+    ("ppo", "PPO"),
+    ("bo", "BO"),
+)
 
 
 def methods_of(groups: dict[str, dict[str, dict]]) -> list[str]:
@@ -654,7 +830,7 @@ def main(argv: list[str] | None = None) -> None:
         "--methods",
         nargs="+",
         default=None,
-        choices=["fast", "rsm", "ars", "cma", "ppo"],
+        choices=["fast", "rsm", "ars", "cma", "ppo", "bo"],
         help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/ (default: all; with "
         "--report-only: those the raw file's labels show)",
     )
@@ -681,6 +857,9 @@ def main(argv: list[str] | None = None) -> None:
         tasks = args.tasks or list(QUICK_TASKS if args.quick else THESIS_TASKS)
         seeds = args.seeds or (3 if args.quick else 5)
         args.methods = args.methods or [m for m, _ in SUMMARY_COLUMNS]
+        if "bo" in args.methods and importlib.util.find_spec("botorch") is None:
+            print("skipping bo: botorch is not importable (pip install 'sb3-rsm[peers]')")
+            args.methods = [m for m in args.methods if m != "bo"]
         jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
         print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
         start = time.perf_counter()

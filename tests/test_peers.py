@@ -38,7 +38,7 @@ def test_tiny_budget_runs_table_and_plot(tmp_path):
     assert "best sb3-rsm" in table and "(thesis)" in table and "reinforce (fast)" in table
     assert "ars(" in table and "cma(" in table and "ppo(" in table
     summary = peers.summary_table(["Cannon0-v0"], groups).splitlines()
-    assert summary[0].startswith("| task | sb3-rsm fast | sb3-rsm thesis | ARS | CMA-ES | PPO |")
+    assert summary[0].startswith("| task | sb3-rsm fast | sb3-rsm thesis | ARS | CMA-ES | PPO | BO |")
     assert summary[2].startswith("| Cannon0-v0 |") and summary[2].count("**") == 2  # one winner, in bold
     peers.plot_task("Cannon0-v0", groups["Cannon0-v0"], tmp_path / "p.png")
     assert (tmp_path / "p.png").stat().st_size > 0
@@ -83,16 +83,17 @@ def _synthetic_raw(tasks: list[str], methods: list[str], seeds: int = 2) -> list
     return out
 
 
-SUBSETS = [list(c) for k in range(1, 6) for c in itertools.combinations(("fast", "rsm", "ars", "cma", "ppo"), k)]
+METHODS = [m for m, _ in peers.SUMMARY_COLUMNS]  # fast, rsm, ars, cma, ppo, bo
+SUBSETS = [list(c) for k in range(1, len(METHODS) + 1) for c in itertools.combinations(METHODS, k)]
 
 
 @pytest.mark.parametrize("methods", SUBSETS, ids="-".join)
 def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods):
     """Issue #17: the report (summary, task tables, plots) works for every non-empty ``--methods``; a column not run
     is ``n/a`` and every other column has a score. Cannon1's fast entries all equal the thesis's (no ``fast:`` rows).
-    The plots are drawn for the single methods and all five (drawing is most of the time), else only touched."""
+    The plots are drawn for the single methods and all six (drawing is most of the time), else only touched."""
     tasks = ["Cannon0-v0", "Cannon1-v0"]
-    if 1 < len(methods) < 5:
+    if 1 < len(methods) < len(METHODS):
         monkeypatch.setattr(peers, "plot_task", lambda task, groups, path: path.write_bytes(b"-"))
     (tmp_path / "peers_raw.json").write_text(json.dumps(_synthetic_raw(tasks, methods)))
     peers.main(["--report-only", "--out", str(tmp_path)])
@@ -121,3 +122,38 @@ def test_fast_alone_plans_the_entries_it_shares_with_the_thesis():
     assert row.split("|")[2].strip() == "n/a"  # rsm alone: no fast column, though its entries are the same
     row = peers.summary_table(["Cannon1-v0"], groups, ["fast", "rsm"]).splitlines()[2]
     assert row.split("|")[2].strip() == "= thesis"
+
+
+def test_bo_two_batches_on_cannon0_stay_in_the_box():
+    """The bo peer (issue #18): the first batch holds the initial plan, each batch's recommendation is an evaluated
+    plan inside the task's box, and the curve is on the usual grid."""
+    pytest.importorskip("botorch")
+    job = peers.Job("Cannon0-v0", "bo", {"half_width": 30.0, "acq": "qlognei"}, 0, budget=10)
+    r = peers.run_job(job)
+    assert r["error"] is None, r
+    assert r["trials"] == [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10] and r["trials_used"] == 10
+    start = peers.Evaluator("Cannon0-v0")(np.array([35.0, 90.0]))
+    assert r["score"][0] == start and all(math.isfinite(s) for s in r["score"])
+    assert r["score"][1:5] == [start] * 4 and r["score"][5] > start  # one recommendation per batch of 5
+    low, high = peers.bo_box("Cannon0-v0", 30.0)
+    np.testing.assert_allclose([low, high], [[5.0, 30.0], [65.0, 150.0]])
+    snaps: list = []
+    peers._run_bo(job, 10, snaps)
+    assert [used for used, _ in snaps] == [0, 5, 10]
+    for _, theta in snaps[1:]:
+        assert np.all(theta >= low) and np.all(theta <= high)
+
+
+def test_turbo_region_halves_after_failures_and_doubles_after_successes():
+    state = peers.TurboState(dim=24, batch_size=20)  # failure tolerance ceil(24 / 20) = 2
+    state.best_value = 1.0
+    state.update(0.5)
+    assert state.length == 0.8
+    state.update(1.0005)  # within 1e-3 of the incumbent: a failure
+    assert state.length == 0.4 and state.failure_counter == 0
+    for v in (2.0, 3.0, 4.0):
+        state.update(v)
+    assert state.length == 0.8 and state.best_value == 4.0
+    for _ in range(14):
+        state.update(0.0)
+    assert state.restarts == 1 and state.length == 0.8  # 0.8 / 2^7 < 0.5^7: restarted
