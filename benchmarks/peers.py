@@ -1,4 +1,4 @@
-"""sb3-rsm against peers (sb3-contrib ARS, pycma CMA-ES, SB3 PPO) at equal trial budgets.
+"""sb3-rsm against peers (sb3-contrib ARS, pycma CMA-ES, SB3 PPO, BoTorch BO) at equal trial budgets.
 
 One trial = one episode, and every method gets the thesis protocol's trial budget on each task (cannon 150 =
 5 x 30, dart 360 = 12 x 30, Quadruped0/2 600 = 30 x 20, Quadruped1/3 400 = 20 x 20 trials of 10 segments each,
@@ -30,6 +30,17 @@ executed as theta = s * z (the action box is scaled alike, so clipping is unchan
   5 epochs, the action net's weight zeroed and its bias set to ``initial_mean / s`` and ``log_std = 0`` (so the
   Gaussian starts at the initial plan with the task's exploration std); the learning rate from a grid. The
   current policy is PPO's deterministic action.
+* BO (BoTorch, issue #18): batches of the thesis's n trials (q = n), the first batch the initial plan plus n - 1
+  scrambled Sobol points of a box, the initial plan +- w exploration stds clipped to the action space
+  (``BO_HALF_WIDTHS``: a bound a user would set; both widths contain the good policies the other methods find).
+  After every batch a ``SingleTaskGP`` (inputs normalised to the box, outcomes standardised, ``fit_gpytorch_mll``)
+  is fitted to all trials so far, and the reported policy is the evaluated plan with the best posterior mean. On
+  the cannon and the dart the next batch maximises qLogNoisyExpectedImprovement or qUpperConfidenceBound (beta 4;
+  64 QMC samples, 2 restarts from 64 raw samples, 50 L-BFGS-B iterations, all q points jointly). On the quadrupeds
+  (d = 24, 400-600 trials) a TuRBO-style trust region instead (:class:`TurboState`: side 0.8 of the unit box,
+  doubled after 3 improving batches, halved after ceil(d / n) failing ones, restarted below 0.5^7), centred on the
+  recommended plan and stretched by the GP's lengthscales; the batch is Thompson sampling on 2400 candidates that
+  perturb about 20 coordinates of the centre. The grid is w x acquisition (``bo_grid``).
 * sb3-rsm: all three ``zoo_configs/<algo>.yml`` entries (reinforce, rsm, natural_pg; the thesis's protocol)
   and all three ``zoo_configs/fast/<algo>.yml`` entries (the adaptive step rule, tuned for the fewest trials on
   seeds 100-109, not on the reported seeds 0-4), as configured; the best per task is marked, all are listed.
@@ -100,14 +111,15 @@ BO_HALF_WIDTHS = {
     "Dart": (10.0, 30.0),
     "Quadruped": (25.0, 60.0),
 }
-BO_ACQS = {"Cannon": ("qlognei", "qucb"), "Dart": ("qlognei", "qucb"), "Quadruped": ("turbo",)}
 
 
 def bo_grid(task: str) -> list[dict[str, Any]]:
-    """The BO peer's grid on a task: box half-width x acquisition (TuRBO's Thompson sampling on the quadrupeds)."""
-    widths = next(v for k, v in BO_HALF_WIDTHS.items() if task.startswith(k))
-    acqs = next(v for k, v in BO_ACQS.items() if task.startswith(k))
-    return [dict(half_width=round(w, 1), acq=a) for a in acqs for w in widths]
+    """The BO peer's grid on a task: qLogNEI in both boxes and qUCB in the narrower one; on the quadrupeds TuRBO's
+    Thompson sampling in both boxes."""
+    w1, w2 = (round(w, 1) for w in next(v for k, v in BO_HALF_WIDTHS.items() if task.startswith(k)))
+    if task.startswith("Quadruped"):
+        return [dict(half_width=w1, acq="turbo"), dict(half_width=w2, acq="turbo")]
+    return [dict(half_width=w1, acq="qlognei"), dict(half_width=w2, acq="qlognei"), dict(half_width=w1, acq="qucb")]
 
 
 def default_out() -> Path:
@@ -416,14 +428,21 @@ class TurboState:
             self.length, self.restarts = self.length_init, self.restarts + 1
 
 
-def _fit_gp(x, y, bounds):
+def _fit_gp(x, y, bounds, previous=None):
+    """``SingleTaskGP`` on the box-normalised inputs and standardised outcomes; the hyperparameters start from the
+    previous batch's fit (``previous``) and L-BFGS-B stops after 50 iterations, which keeps the fit cheap."""
     from botorch.fit import fit_gpytorch_mll
     from botorch.models import SingleTaskGP
     from botorch.models.transforms import Normalize, Standardize
     from gpytorch.mlls import ExactMarginalLogLikelihood
 
     model = SingleTaskGP(x, y, input_transform=Normalize(x.shape[-1], bounds=bounds), outcome_transform=Standardize(1))
-    fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model))
+    if previous is not None:  # only the kernel's, mean's and noise's parameters (not the transforms' statistics)
+        hyper = {
+            k: v for k, v in previous.state_dict().items() if k.startswith(("covar_module.", "mean_module.", "likelihood."))
+        }
+        model.load_state_dict(hyper, strict=False)
+    fit_gpytorch_mll(ExactMarginalLogLikelihood(model.likelihood, model), optimizer_kwargs={"options": {"maxiter": 50}})
     return model
 
 
@@ -477,11 +496,11 @@ def _run_bo(job: Job, n_trials_budget: int, snaps: list) -> None:
     first = SobolEngine(d, scramble=True, seed=job.seed).draw(q - 1).to(th.float64)
     x = th.cat([th.as_tensor(info["initial"])[None], bounds[0] + first * (bounds[1] - bounds[0])])
     state = TurboState(d, q) if acq == "turbo" else None
-    xs, ys = x[:0], th.zeros(0, 1, dtype=th.float64)
+    xs, ys, model = x[:0], th.zeros(0, 1, dtype=th.float64), None
     while xs.shape[0] + x.shape[0] <= n_trials_budget:
         y = th.tensor([[episode_return(env, xi.numpy(), False)] for xi in x], dtype=th.float64)
         xs, ys = th.cat([xs, x]), th.cat([ys, y])
-        model = _fit_gp(xs, ys, bounds)
+        model = _fit_gp(xs, ys, bounds, model)
         with th.no_grad():
             mean = model.posterior(xs).mean.reshape(-1)
         best = int(th.argmax(mean))
