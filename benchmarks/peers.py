@@ -55,6 +55,7 @@ Usage::
     python benchmarks/peers.py --quick                       # cannon + Dart0, 3 seeds, a few minutes
     python benchmarks/peers.py --seeds 5 --workers 2         # the nine thesis tasks
     python benchmarks/peers.py --tasks Swimmer-v5 --seeds 3  # the linear-policy task (slow)
+    python benchmarks/peers.py --methods bo --seeds 5        # Bayesian optimisation alone (opt-in: slow)
 
 Writes OUT/peers.md (the tables), OUT/peers_<task>.png (curves with 95 % bands) and OUT/peers_raw.json
 (every run's curve); OUT defaults to $SB3_RSM_PEERS or /tmp/sb3_rsm_peers.
@@ -850,8 +851,8 @@ def main(argv: list[str] | None = None) -> None:
         nargs="+",
         default=None,
         choices=["fast", "rsm", "ars", "cma", "ppo", "bo"],
-        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/ (default: all; with "
-        "--report-only: those the raw file's labels show)",
+        help="fast / rsm: sb3-rsm with zoo_configs/fast/ / the thesis protocol's zoo_configs/ (default: all but bo, "
+        "whose GP refits take a few minutes per run; with --report-only: those the raw file's labels show)",
     )
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
@@ -875,7 +876,7 @@ def main(argv: list[str] | None = None) -> None:
     else:
         tasks = args.tasks or list(QUICK_TASKS if args.quick else THESIS_TASKS)
         seeds = args.seeds or (3 if args.quick else 5)
-        args.methods = args.methods or [m for m, _ in SUMMARY_COLUMNS]
+        args.methods = args.methods or [m for m, _ in SUMMARY_COLUMNS if m != "bo"]
         if "bo" in args.methods and importlib.util.find_spec("botorch") is None:
             print("skipping bo: botorch is not importable (pip install 'sb3-rsm[peers]')")
             args.methods = [m for m in args.methods if m != "bo"]
