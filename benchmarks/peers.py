@@ -723,6 +723,7 @@ SUMMARY_COLUMNS = (
     ("ppo", "PPO"),
     ("bo", "BO"),
 )
+SUMMARY_NAMES = {"sb3-rsm": "sb3-rsm", **dict(SUMMARY_COLUMNS)}
 
 
 def methods_of(groups: dict[str, dict[str, dict]]) -> list[str]:
@@ -784,6 +785,64 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]], methods:
         "",
         "Final score of the policy mean after the whole budget, mean ± 95 % CI over seeds, [median trials to reach "
         "start + 90 % of the best column's gain]; each column shows its best configuration.",
+    ]
+    return "\n".join(lines)
+
+
+def trials_to_target(curves: np.ndarray, trials: np.ndarray, target: float) -> np.ndarray:
+    """Per seed, the first grid point's trial count at which the curve reaches ``target`` (``inf``: never)."""
+    reached = np.nan_to_num(curves, nan=-np.inf) >= target
+    return np.where(reached.any(axis=1), trials[np.argmax(reached, axis=1)], np.inf)
+
+
+def median_interval(x: np.ndarray, n_boot: int = 4000, seed: int = 0) -> tuple[float, float, float]:
+    """Median and a 95 % percentile-bootstrap interval over seeds; ``inf`` (never reached) is a valid value."""
+    boots = np.median(np.random.default_rng(seed).choice(x, size=(n_boot, x.size)), axis=1)
+    low, high = np.percentile(boots, 2.5, method="lower"), np.percentile(boots, 97.5, method="higher")
+    return float(np.median(x)), float(low), float(high)
+
+
+def speed_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
+    """Trials to reach the summary's target: per family, its configuration with the fewest (median over seeds),
+    with a bootstrap interval; "first, apart" when sb3-rsm's interval lies below every peer's."""
+    families = ("sb3-rsm", "ars", "cma", "ppo", "bo")
+    lines = [
+        "| task | target | " + " | ".join(SUMMARY_NAMES[f] for f in families) + " | sb3-rsm |",
+        "|---|---|" + "---|" * (len(families) + 1),
+    ]
+
+    def text(m: float, lo: float, hi: float) -> str:
+        show = lambda v: f"{v:.0f}" if math.isfinite(v) else "never"  # noqa: E731
+        return f"{show(m)} [{show(lo)}-{show(hi)}]"
+
+    for task in (t for t in tasks if t in groups):
+        task_groups = groups[task]
+        trials = np.array(next(iter(task_groups.values()))["trials"])
+        start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
+        target = start + 0.9 * (max(final_mean(g) for g in task_groups.values()) - start)
+        fastest: dict[str, tuple[float, float, float]] = {}
+        for g in task_groups.values():
+            interval = median_interval(trials_to_target(g["curves"], trials, target))
+            fam = family(g["method"])
+            if fam not in fastest or interval < fastest[fam]:
+                fastest[fam] = interval
+        cells = [text(*fastest[f]) if f in fastest else "n/a" for f in families]
+        peers_ = [v for f, v in fastest.items() if f != "sb3-rsm"]
+        own = fastest.get("sb3-rsm")
+        if own is None or not peers_:
+            verdict = "n/a"
+        elif all(own[2] < p[1] for p in peers_):
+            verdict = "first, apart"
+        elif all(own[0] <= p[0] for p in peers_):
+            verdict = "first, intervals overlap"
+        else:
+            verdict = "not first"
+        lines.append(f"| {task} | {target:.4g} | " + " | ".join(cells) + f" | {verdict} |")
+    lines += [
+        "",
+        "Trials until the policy mean first reaches start + 90 % of the best final mean's gain (the summary's "
+        "target): median over seeds [95 % bootstrap interval], each method at its fastest configuration; "
+        "never = not within the budget.",
     ]
     return "\n".join(lines)
 
@@ -890,6 +949,7 @@ def main(argv: list[str] | None = None) -> None:
     groups = group_runs(results)
     sections = [f"## Results against peers\n\n`python benchmarks/peers.py {' '.join(argv) if argv else ''}`".rstrip() + header]
     sections.append(summary_table(tasks, groups, args.methods))
+    sections.append(speed_table(tasks, groups))
     for task in tasks:
         if task in groups:
             sections.append(task_table(task, groups[task]))

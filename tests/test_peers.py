@@ -157,3 +157,30 @@ def test_turbo_region_halves_after_failures_and_doubles_after_successes():
     for _ in range(14):
         state.update(0.0)
     assert state.restarts == 1 and state.length == 0.8  # 0.8 / 2^7 < 0.5^7: restarted
+
+
+def test_trials_to_target_and_the_speed_verdict():
+    """First grid point at the target per seed (inf when never); "first, apart" needs sb3-rsm's whole bootstrap
+    interval below every peer's, and a single slow seed of sb3-rsm is enough to make the intervals overlap."""
+    trials = np.array([0, 10, 20, 30])
+    curves = np.array([[0.0, 1.0, 2.0, 3.0], [0.0, 0.0, 0.0, 2.5], [0.0, 0.0, 0.0, 0.0]])
+    np.testing.assert_array_equal(peers.trials_to_target(curves, trials, 2.0), [20, 30, np.inf])
+    assert peers.median_interval(np.array([10.0, 10.0, 10.0]))[1:] == (10.0, 10.0)
+    assert peers.median_interval(np.array([10.0, np.inf, np.inf]))[2] == np.inf
+
+    def run(label, method, reach_at):
+        return [
+            dict(task="T", method=method, label=label, config={}, seed=s, trials=[0, 10, 20, 30],
+                 score=[0.0] + [1.0 if t >= r else 0.0 for t in (10, 20, 30)], error=None)
+            for s, r in enumerate(reach_at)
+        ]  # fmt: skip
+
+    fast = run("fast:rsm", "fast:rsm", [10] * 5)
+    slow_peer = run("ars", "ars", [30] * 5)
+    row = peers.speed_table(["T"], peers.group_runs(fast + slow_peer)).splitlines()[2]
+    assert row.endswith("| first, apart |") and "10 [10-10]" in row and "30 [30-30]" in row
+    one_slow_seed = run("fast:rsm", "fast:rsm", [10, 10, 10, 10, 30])
+    row = peers.speed_table(["T"], peers.group_runs(one_slow_seed + slow_peer)).splitlines()[2]
+    assert row.endswith("| first, intervals overlap |")
+    row = peers.speed_table(["T"], peers.group_runs(run("fast:rsm", "fast:rsm", [30] * 5) + run("cma", "cma", [20] * 5)))
+    assert row.splitlines()[2].endswith("| not first |")
