@@ -23,14 +23,16 @@ from sb3_rsm.estimators._batch import (
     parse_options,
     strength_is_positive,
 )
-from sb3_rsm.estimators._methods import NATURAL_METHODS, REGISTRY, SENSOR_METHODS
+from sb3_rsm.estimators._methods import CROSS_FIT_METHODS, NATURAL_METHODS, QUADRATIC_METHODS, REGISTRY, SENSOR_METHODS
 from sb3_rsm.estimators._steps import GradientEstimate
 
 __all__ = [
+    "CROSS_FIT_METHODS",
     "LOO",
     "METHODS",
     "NATURAL_METHODS",
     "OPTION_DEFAULTS",
+    "QUADRATIC_METHODS",
     "SENSOR_METHODS",
     "GradientEstimate",
     "estimate",
@@ -42,16 +44,24 @@ METHODS: tuple[str, ...] = tuple(REGISTRY)
 
 
 def min_trials(method: str, T: int, d: int, d_s: int = 0, **options: float) -> int:
-    """The smallest n the contract allows for ``method`` (decided by counting, before any solve)."""
+    """The smallest n the contract allows for ``method`` (decided by counting, before any solve).
+
+    With ``mirrored`` the count is of independent units (pairs): F_e has n T / 2 distinct rows, and a cross-fitted
+    baseline needs one unit besides the trial's own.
+    """
     _check_method(method)
     opts = parse_options(options)
+    unit = 2 if opts["mirrored"] else 1
     if method == "natural_sensor":
         info = opts["sensor_prior_info"]
         sensor_prior = strength_is_positive(opts["sensor_ridge"]) or (info is not None and _positive_definite(info))
-        return (0 if strength_is_positive(opts["ridge"]) else d) + 1 + (0 if sensor_prior else d_s)
+        needed = (0 if strength_is_positive(opts["ridge"]) else d) + 1 + (0 if sensor_prior else d_s)
+        return -(-needed // unit) * unit
     if method in NATURAL_METHODS:
-        return -(-d // T)  # n T >= d
-    return 1
+        return unit * -(-d // T)  # (n / unit) T >= d
+    if opts["cross_fit"] and method in CROSS_FIT_METHODS:
+        return 2 * unit
+    return unit
 
 
 def estimate_with_stats(
@@ -65,7 +75,7 @@ def estimate_with_stats(
     """Like :func:`estimate`, and also return the estimator's covariance and explained-variance diagnostics."""
     _check_method(method)
     opts = parse_options(options)
-    batch = make_batch(psi, rewards, psi_cov, sensors)
+    batch = make_batch(psi, rewards, psi_cov, sensors, opts["mirrored"])
     if sensors is None and (method in SENSOR_METHODS or opts["sensor_prior_mean"] is not None):
         why = f"method {method!r}" if method in SENSOR_METHODS else "sensor_prior_mean"
         raise ValueError(f"sensors: {why} needs sensor data (an (n, d_s) array), got None")
@@ -92,7 +102,7 @@ def _with_sensor_correction(method: str, batch: Batch, opts: dict) -> GradientEs
     """
     h0 = np.broadcast_to(opts["sensor_prior_mean"], (batch.T, batch.d_s))
     per_decision = np.vstack([h0[:-1] - h0[1:], h0[-1:]])  # f_t = sum_{u >= t} r_u: r_t loses S (h0_t - h0_{t+1})
-    shifted = Batch(batch.psi, batch.rewards - batch.sensors @ per_decision.T, batch.psi_cov, batch.sensors)
+    shifted = replace(batch, rewards=batch.rewards - batch.sensors @ per_decision.T)
     result = REGISTRY[method](shifted, opts)
     spread, shifted_spread = (float(np.sum((b.returns - b.returns.mean(axis=0)) ** 2)) for b in (batch, shifted))
     unexplained = 1.0 if np.isnan(result.explained_variance) else 1.0 - result.explained_variance
@@ -121,7 +131,9 @@ def estimate(
     :param sensors: encoded sensor features, (n, d_s); required by the sensor methods
     :param options: ``ridge``, ``sensor_ridge`` (numbers >= 0, or ``"loo"`` to choose them by leave-one-out),
         ``sensor_penalty``, ``gamma`` (numbers >= 0), ``sensor_prior_mean`` h0 (d_s,) or (T, d_s) and ``sensor_prior_info``
-        Lambda_h (d_s, d_s): a Gaussian prior on the sensor coefficients (see ``docs/estimators.md``)
+        Lambda_h (d_s, d_s): a Gaussian prior on the sensor coefficients; ``mirrored`` (rows 2k, 2k + 1 are
+        antithetic pairs), ``cross_fit`` (nuisance fits leave the trial's own unit out) and ``quadratic``
+        (``"diag"``: squared eligibility features) are the extensions (see ``docs/estimators.md``)
     :return: the gradient estimate, (d,) float64
     """
     return estimate_with_stats(method, psi, rewards, psi_cov, sensors, **options).gradient

@@ -15,7 +15,17 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LOO", "OPTION_DEFAULTS", "Batch", "check_sensor_prior", "make_batch", "parse_options", "strength_is_positive"]
+__all__ = [
+    "LOO",
+    "OPTION_DEFAULTS",
+    "QUADRATIC_FORMS",
+    "Batch",
+    "check_pairs",
+    "check_sensor_prior",
+    "make_batch",
+    "parse_options",
+    "strength_is_positive",
+]
 
 OPTION_DEFAULTS: dict[str, Any] = {
     "ridge": 0.0,
@@ -24,10 +34,15 @@ OPTION_DEFAULTS: dict[str, Any] = {
     "gamma": 1.0,
     "sensor_prior_mean": None,
     "sensor_prior_info": None,
+    "mirrored": False,
+    "cross_fit": False,
+    "quadratic": None,
 }
 LOO = "loo"  # a prior strength chosen by leave-one-out cross-validation (thesis section 4.3.1)
 _MAY_BE_LOO = frozenset({"ridge", "sensor_ridge"})
 _ARRAY_OPTIONS = frozenset({"sensor_prior_mean", "sensor_prior_info"})
+_FLAG_OPTIONS = frozenset({"mirrored", "cross_fit"})
+QUADRATIC_FORMS = (None, "diag")  # the response surface's second-order terms: none, or the squares of its slopes
 
 
 def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
@@ -43,6 +58,16 @@ def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
     for name, value in options.items():
         if name in _ARRAY_OPTIONS:
             parsed[name] = None if value is None else _as_float_array(name, value, (1, 2), "(d_s,) / (d_s, d_s)")
+            continue
+        if name in _FLAG_OPTIONS:
+            if not isinstance(value, bool | np.bool_):
+                raise ValueError(f"option {name!r} must be True or False, got {value!r}")
+            parsed[name] = bool(value)
+            continue
+        if name == "quadratic":
+            if value not in QUADRATIC_FORMS:
+                raise ValueError(f"option 'quadratic' must be one of {QUADRATIC_FORMS}, got {value!r}")
+            parsed[name] = value
             continue
         if name in _MAY_BE_LOO and isinstance(value, str) and value == LOO:
             parsed[name] = LOO
@@ -98,6 +123,21 @@ class Batch:
     rewards: np.ndarray  # (n, T)
     psi_cov: np.ndarray  # (d, d) broadcast, or (n, T, d, d)
     sensors: np.ndarray  # (n, d_s); d_s = 0 when the task has no sensors
+    mirrored: bool = False  # rows 2k, 2k + 1 are an antithetic pair (psi[2k + 1] = -psi[2k]): one independent unit
+
+    @property
+    def unit_size(self) -> int:
+        """Trials per independent unit: 2 for mirrored pairs, else 1."""
+        return 2 if self.mirrored else 1
+
+    def unit_means(self, per_trial: np.ndarray) -> np.ndarray:
+        """(n, ...) per-trial values -> (n / unit_size, ...) means per independent unit (their mean is the same)."""
+        return per_trial.reshape(-1, self.unit_size, *per_trial.shape[1:]).mean(axis=1)
+
+    def grouped(self, rows: np.ndarray) -> np.ndarray:
+        """(n, T, ...) -> (n / unit_size, unit_size T, ...): a pair's decisions become the rows of one unit, so that
+        leave-one-out leaves out the whole pair (the two share their exploration)."""
+        return rows.reshape(-1, self.unit_size * rows.shape[1], *rows.shape[2:])
 
     @property
     def n(self) -> int:
@@ -139,8 +179,8 @@ class Batch:
         return flat.T @ flat / self.n
 
 
-def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None) -> Batch:
-    """Validate shapes and values and return a :class:`Batch` of float64 copies."""
+def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None, mirrored: bool = False) -> Batch:
+    """Validate shapes and values and return a :class:`Batch` of float64 copies (``mirrored``: see :func:`check_pairs`)."""
     psi_arr = _as_float_array("psi", psi, (3,), "(n, T, d)")
     n, T, d = psi_arr.shape
     if min(n, T, d) < 1:
@@ -161,4 +201,25 @@ def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | 
         sensors_arr = _as_float_array("sensors", sensors, (2,), "(n, d_s)")
         if sensors_arr.shape[0] != n:
             raise ValueError(f"sensors must have shape (n, d_s) with n = {n} rows to match psi, got {sensors_arr.shape}")
-    return Batch(psi_arr, rewards_arr, cov_arr, sensors_arr)
+    if mirrored:
+        check_pairs(psi_arr)
+    return Batch(psi_arr, rewards_arr, cov_arr, sensors_arr, mirrored)
+
+
+def check_pairs(psi: np.ndarray) -> None:
+    """Mirrored rows: n even and psi[2k + 1, t] = -psi[2k, t] at every decision both trials of the pair took (a
+    decision of all zeros is the padding of a trial shorter than the batch's longest)."""
+    n = psi.shape[0]
+    if n % 2:
+        raise ValueError(f"psi: mirrored=True needs an even number of trials (antithetic pairs in rows 2k, 2k+1), got n={n}")
+    plus, minus = psi[0::2], psi[1::2]
+    scale = max(float(np.abs(psi).max()), 1e-300)
+    antithetic = np.all(np.abs(plus + minus) <= 1e-9 * scale, axis=2)
+    padding = np.all(plus == 0, axis=2) | np.all(minus == 0, axis=2)
+    bad = np.argwhere(~(antithetic | padding))
+    if bad.size:
+        k, t = (int(v) for v in bad[0])
+        raise ValueError(
+            f"psi: mirrored=True but rows {2 * k} and {2 * k + 1} are not an antithetic pair at decision {t} "
+            "(psi[2k + 1, t] must be -psi[2k, t])"
+        )

@@ -27,13 +27,14 @@ Options = dict[str, Any]
 Method = Callable[[Batch, Options], GradientEstimate]
 
 
-def _mean_of_trials(per_trial: np.ndarray, explained: float = float("nan")) -> GradientEstimate:
-    return GradientEstimate(per_trial.mean(axis=0), sample_covariance_of_mean(per_trial), explained)
+def _mean_of_trials(batch: Batch, per_trial: np.ndarray, explained: float = float("nan")) -> GradientEstimate:
+    """The mean of the trials' contributions; its covariance from the independent units (a mirrored pair is one)."""
+    return GradientEstimate(per_trial.mean(axis=0), sample_covariance_of_mean(batch.unit_means(per_trial)), explained)
 
 
 def reinforce(batch: Batch, opts: Options) -> GradientEstimate:
-    """Eq. 2.3: g = (1/n) sum_i (sum_t psi_t^(i)) f^(i)."""
-    return _mean_of_trials(batch.psi.sum(axis=1) * batch.returns[:, :1])
+    """Eq. 2.3: g = (1/n) sum_i (sum_t psi_t^(i)) f^(i); on mirrored pairs (1/n) sum_k psi_+ (f_+ - f_-)."""
+    return _mean_of_trials(batch, batch.psi.sum(axis=1) * batch.returns[:, :1])
 
 
 def gpomdp(batch: Batch, opts: Options) -> GradientEstimate:
@@ -42,13 +43,24 @@ def gpomdp(batch: Batch, opts: Options) -> GradientEstimate:
     lags = np.subtract.outer(np.arange(batch.T), np.arange(batch.T))  # lags[u, t] = u - t
     to_go = np.where(lags >= 0, discount[np.clip(lags, 0, None)], 0.0)  # to_go[u, t] = gamma^(u-t) for u >= t
     discounted_returns = batch.rewards @ to_go
-    return _mean_of_trials(np.einsum("itd,it->id", batch.psi, discounted_returns))
+    return _mean_of_trials(batch, np.einsum("itd,it->id", batch.psi, discounted_returns))
 
 
 def mean_baseline(batch: Batch, opts: Options) -> GradientEstimate:
-    """g = (1/n) sum_t Psi_t^T (f_t - 1_n mean_i f_t^(i)): the per-decision average return as baseline."""
-    residuals = batch.returns - batch.returns.mean(axis=0)
-    return _mean_of_trials(np.einsum("itd,it->id", batch.psi, residuals), explained_fraction(batch.returns, residuals))
+    """g = (1/n) sum_t Psi_t^T (f_t - 1_n mean_i f_t^(i)): the per-decision average return as baseline.
+
+    ``cross_fit``: trial i's baseline is the mean over the other units' trials, which removes the -grad V / n bias.
+    """
+    baseline = _leave_unit_out_mean(batch, batch.returns) if opts["cross_fit"] else batch.returns.mean(axis=0)
+    residuals = batch.returns - baseline
+    return _mean_of_trials(batch, np.einsum("itd,it->id", batch.psi, residuals), explained_fraction(batch.returns, residuals))
+
+
+def _leave_unit_out_mean(batch: Batch, values: np.ndarray) -> np.ndarray:
+    """(n, T): row i holds the mean of ``values`` over the trials outside i's unit."""
+    unit_sums = batch.unit_means(values) * batch.unit_size
+    others = (values.sum(axis=0) - unit_sums) / (batch.n - batch.unit_size)
+    return np.repeat(others, batch.unit_size, axis=0)
 
 
 # --- feature maps of the RSM family -------------------------------------------------------------
@@ -67,10 +79,21 @@ def _broadcast_sensors(batch: Batch) -> np.ndarray:
     return np.broadcast_to(batch.sensors[:, None, :], (batch.n, batch.T, batch.d_s))
 
 
-def _linear_features(batch: Batch, with_sensors: bool) -> tuple[np.ndarray, np.ndarray]:
-    """phi_t = [e_t, sum_{u>=t} psi_u (, s)] and G = [0_{d x T}, F (, 0_{d x d_s})] (section 4.2.5)."""
+def _centred_squares(batch: Batch) -> np.ndarray:
+    """q_t = (sum_{u>=t} psi_u)^2 - E[(sum_{u>=t} psi_u)^2] elementwise, (n, T, d): the diagonal second-order terms
+    (section 4.2.2). For symmetric exploration E[psi_t q_t^T] = 0, so their block of G is zero."""
+    variances = np.broadcast_to(np.diagonal(batch.psi_cov, axis1=-2, axis2=-1), (batch.n, batch.T, batch.d))
+    return batch.psi_to_go**2 - np.cumsum(variances[:, ::-1], axis=1)[:, ::-1]
+
+
+def _linear_features(batch: Batch, with_sensors: bool, quadratic: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """phi_t = [e_t, sum_{u>=t} psi_u (, q_t) (, s)] and G = [0_{d x T}, F (, 0_{d x d}) (, 0_{d x d_s})]
+    (section 4.2.5; the squares q_t with ``quadratic="diag"``, section 4.2.2)."""
     blocks = [_decision_indicators(batch), batch.psi_to_go]
     G = [np.zeros((batch.d, batch.T)), batch.fisher]
+    if quadratic == "diag":
+        blocks.append(_centred_squares(batch))
+        G.append(np.zeros((batch.d, batch.d)))
     if with_sensors:
         blocks.append(_broadcast_sensors(batch))
         G.append(np.zeros((batch.d, batch.d_s)))
@@ -117,23 +140,26 @@ def _sensor_prior(
 
 
 def baseline(batch: Batch, opts: Options) -> GradientEstimate:
-    """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9)."""
-    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), _ridge(batch, batch.T, opts))
+    """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9);
+    ``cross_fit``: b_t for trial i from the other units, sum_j |psi_t^(j)|^2 f_t^(j) / sum_j |psi_t^(j)|^2."""
+    prior = _ridge(batch, batch.T, opts)
+    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), prior, opts["cross_fit"])
 
 
 def rsm(batch: Batch, opts: Options) -> GradientEstimate:
-    """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3)."""
-    phi, G = _linear_features(batch, with_sensors=False)
-    return rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts))
+    """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3), plus the
+    squares of the slopes with ``quadratic="diag"`` (section 4.2.2)."""
+    phi, G = _linear_features(batch, with_sensors=False, quadratic=opts["quadratic"])
+    return rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts), opts["cross_fit"])
 
 
 def rsm_sensor(batch: Batch, opts: Options) -> GradientEstimate:
-    """Alg. 5.2: the linear response surface augmented by the sensors, G padded with zeros."""
-    phi, G = _linear_features(batch, with_sensors=True)
+    """Alg. 5.2: the linear (or ``quadratic``) response surface augmented by the sensors, G padded with zeros."""
+    phi, G = _linear_features(batch, with_sensors=True, quadratic=opts["quadratic"])
     trial_weight = float(np.einsum("itd,itd->", batch.psi, batch.psi)) / batch.n**2  # mean_i sum_t W_t[i]
-    return rsm_step(
-        batch, phi, G, _sensor_prior(batch, opts, batch.psi, batch.T + batch.d, batch.T, phi.shape[2], trial_weight)
-    )
+    first = phi.shape[2] - batch.d_s  # the sensor block is last
+    prior = _sensor_prior(batch, opts, batch.psi, first, batch.T, phi.shape[2], trial_weight)
+    return rsm_step(batch, phi, G, prior, opts["cross_fit"])
 
 
 def natural(batch: Batch, opts: Options) -> GradientEstimate:
@@ -147,8 +173,9 @@ def natural_baseline(batch: Batch, opts: Options) -> GradientEstimate:
 
 
 def natural_rsm(batch: Batch, opts: Options) -> GradientEstimate:
-    """Natural RSM step with the linear response surface of :func:`rsm` (Alg. 4.2/4.4)."""
-    phi, G = _linear_features(batch, with_sensors=False)
+    """Natural RSM step with the response surface of :func:`rsm` (Alg. 4.2/4.4); section 4.2.2 notes that only
+    its constant and second-order terms (``quadratic="diag"``) can reduce the natural estimate's variance."""
+    phi, G = _linear_features(batch, with_sensors=False, quadratic=opts["quadratic"])
     return natural_rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts))
 
 
@@ -157,13 +184,15 @@ def natural_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     psi, score = batch.psi.sum(axis=1), batch.returns[:, 0]  # whole-trial eligibility and score
     X = np.hstack([psi, np.ones((batch.n, 1)), batch.sensors])
     prior = _sensor_prior(batch, opts, psi[:, None, :], batch.d, 0, X.shape[1], 1.0)  # X = [Psi, 1, S]: g first
-    beta, strengths = fit_with_prior(X[:, None, :], np.ones((batch.n, 1)), score[:, None], prior)
+    rows = batch.grouped(X[:, None, :])  # leave-one-out leaves out a whole mirrored pair
+    beta, strengths = fit_with_prior(rows, np.ones(rows.shape[:2]), batch.grouped(score[:, None]), prior)
     residuals = score - X @ beta
-    # Sandwich (HC0) covariance: beta is sum_i M^-1 x_i f_i, so its noise is sum_i M^-1 x_i e_i.
+    # Sandwich (HC0) covariance: beta is sum_i M^-1 x_i f_i, so its noise is sum_i M^-1 x_i e_i (summed per unit).
     normal_matrix = X.T @ X + prior.matrix(strengths)
     per_trial = solve_min_norm(normal_matrix, (X * residuals[:, None]).T).T[:, : batch.d]
+    per_unit = batch.unit_means(per_trial) * batch.unit_size
     explained = explained_fraction(score[:, None], residuals[:, None])
-    return GradientEstimate(beta[: batch.d], per_trial.T @ per_trial, explained, strengths)
+    return GradientEstimate(beta[: batch.d], per_unit.T @ per_unit, explained, strengths)
 
 
 REGISTRY: dict[str, Method] = {
@@ -180,3 +209,5 @@ REGISTRY: dict[str, Method] = {
 }
 SENSOR_METHODS = frozenset({"natural_sensor", "rsm_sensor"})
 NATURAL_METHODS = frozenset({"natural", "natural_baseline", "natural_rsm", "natural_sensor"})
+CROSS_FIT_METHODS = frozenset({"mean_baseline", "baseline", "rsm", "rsm_sensor"})  # the ones that read ``cross_fit``
+QUADRATIC_METHODS = frozenset({"rsm", "rsm_sensor", "natural_rsm"})  # the ones that read ``quadratic``

@@ -21,7 +21,7 @@ import numpy as np
 
 from sb3_rsm.estimators._linalg import solve_min_norm
 
-__all__ = ["LOO_GRID", "Prior", "fit_with_prior", "loo_error"]
+__all__ = ["LOO_GRID", "Prior", "fit_with_prior", "loo_coefficients", "loo_error"]
 
 # Relative strengths tried by "loo": 0 (no prior) and 1e-4 .. 1e4 times the block's mean data information.
 LOO_GRID: tuple[float, ...] = (0.0, *(10.0**k for k in range(-4, 5)))
@@ -45,6 +45,21 @@ class Prior:
         return self.fixed + np.diag(diagonal)
 
 
+def _hat_blocks(
+    X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray, information: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The full fit c, its residuals r (n, T), the rows A^-1 x_it (n, T, m) and the blocks H_i (n, T, T)."""
+    n, T, m = X.shape
+    flat = X.reshape(-1, m)
+    if information is None:
+        information = (flat * w.reshape(-1, 1)).T @ flat
+    A_inv_Xt = solve_min_norm(information + prior_matrix, flat.T)  # columns A^-1 x_it: the one solve
+    c = A_inv_Xt @ (w.reshape(-1) * f.reshape(-1))  # A^-1 X^T W f
+    rows = A_inv_Xt.T.reshape(n, T, m)
+    hat = np.einsum("itm,ium->itu", X, rows) * w[:, None, :]  # H_i = X_i A^-1 X_i^T W_i
+    return c, f - X @ c, rows, hat
+
+
 def loo_error(
     X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray, information: np.ndarray | None = None
 ) -> float:
@@ -52,16 +67,8 @@ def loo_error(
 
     ``information`` is X^T W X when the caller already has it (one grid search reuses it at every point).
     """
-    n, T, m = X.shape
-    flat = X.reshape(-1, m)
-    if information is None:
-        information = (flat * w.reshape(-1, 1)).T @ flat
-    A_inv_Xt = solve_min_norm(information + prior_matrix, flat.T)  # columns A^-1 x_it: the one solve
-    c = A_inv_Xt @ (w.reshape(-1) * f.reshape(-1))  # A^-1 X^T W f
-    residuals = f - X @ c  # (n, T)
-    rows = A_inv_Xt.T.reshape(n, T, m)  # A^-1 x_it
-    hat = np.einsum("itm,ium->itu", X, rows) * w[:, None, :]  # H_i = X_i A^-1 X_i^T W_i
-    eye = np.eye(T)
+    _, residuals, _, hat = _hat_blocks(X, w, f, prior_matrix, information)
+    T = X.shape[1]
     with np.errstate(all="ignore"):
         if T == 1:
             leverage = 1.0 - hat[:, 0, 0]
@@ -70,11 +77,26 @@ def loo_error(
             loo = residuals / leverage[:, None]
         else:
             try:
-                loo = np.linalg.solve(eye - hat, residuals[..., None])[..., 0]
+                loo = np.linalg.solve(np.eye(T) - hat, residuals[..., None])[..., 0]
             except np.linalg.LinAlgError:
                 return float("inf")
         error = float(np.sum(w * loo**2))
     return error if np.isfinite(error) else float("inf")
+
+
+def loo_coefficients(X: np.ndarray, w: np.ndarray, f: np.ndarray, prior_matrix: np.ndarray) -> np.ndarray:
+    """c_(-i) for every trial i, (n, m): the coefficients of the fit without trial i, in closed form (no refits).
+
+    c_(-i) = c - A^-1 X_i^T W_i e_i, with e_i = (I - H_i)^-1 r_i trial i's left-out residuals (the block form of
+    r_i / (1 - h_ii)). Where trial i alone determines part of the fit (I - H_i singular) the minimum-norm e_i is used.
+    """
+    c, residuals, rows, hat = _hat_blocks(X, w, f, prior_matrix, None)
+    leave_out = np.eye(X.shape[1]) - hat
+    try:
+        loo = np.linalg.solve(leave_out, residuals[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        loo = np.einsum("itu,iu->it", np.linalg.pinv(leave_out), residuals)
+    return c - np.einsum("itm,it->im", rows, w * loo)
 
 
 def fit_with_prior(

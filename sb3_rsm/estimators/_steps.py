@@ -14,7 +14,7 @@ import numpy as np
 
 from sb3_rsm.estimators._batch import Batch
 from sb3_rsm.estimators._linalg import solve_min_norm
-from sb3_rsm.estimators._prior import Prior, fit_with_prior
+from sb3_rsm.estimators._prior import Prior, fit_with_prior, loo_coefficients
 
 __all__ = ["GradientEstimate", "natural_rsm_step", "rsm_step", "solve_min_norm"]
 
@@ -54,21 +54,34 @@ def sample_covariance_of_mean(contributions: np.ndarray) -> np.ndarray:
     return centred.T @ centred / (n * (n - 1))
 
 
-def _fit_response_surface(batch: Batch, phi: np.ndarray, weights: np.ndarray, prior: Prior) -> tuple[np.ndarray, dict]:
-    """rho = (sum_t Phi_t^T W_t Phi_t + Lambda_rho)^-1 sum_t Phi_t^T W_t f_t, W_t diagonal."""
+def _fit_response_surface(
+    batch: Batch, phi: np.ndarray, weights: np.ndarray, prior: Prior, cross_fit: bool = False
+) -> tuple[np.ndarray, dict]:
+    """rho = (sum_t Phi_t^T W_t Phi_t + Lambda_rho)^-1 sum_t Phi_t^T W_t f_t, W_t diagonal, fitted on the independent
+    units (a mirrored pair is one). ``cross_fit``: one rho per trial, (n, m), fitted on the other units only."""
     if phi.shape[2] == 0:
-        return np.zeros(0), {}
-    return fit_with_prior(phi, weights, batch.returns, prior)
+        return np.zeros((batch.n, 0) if cross_fit else 0), {}
+    X, w, f = (batch.grouped(a) for a in (phi, weights, batch.returns))
+    rho, strengths = fit_with_prior(X, w, f, prior)
+    if cross_fit:  # the strengths stay those chosen on the whole batch
+        rho = np.repeat(loo_coefficients(X, w, f, prior.matrix(strengths)), batch.unit_size, axis=0)
+    return rho, strengths
 
 
-def rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: Prior) -> GradientEstimate:
-    """Alg. 4.3 (Alg. 4.1 when T = 1): g = G rho + (1/n) sum_t Psi_t^T (f_t - Phi_t rho)."""
+def rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: Prior, cross_fit: bool = False) -> GradientEstimate:
+    """Alg. 4.3 (Alg. 4.1 when T = 1): g = G rho + (1/n) sum_t Psi_t^T (f_t - Phi_t rho).
+
+    ``cross_fit``: g = (1/n) sum_i [G rho_(-i) + sum_t psi_t^(i) (f_t^(i) - phi_t^(i) rho_(-i))] with rho_(-i) fitted
+    without trial i (its pair): each term has mean grad V whatever the score, since rho_(-i) is independent of trial i.
+    """
     weights = np.einsum("itd,itd->it", batch.psi, batch.psi) / batch.n  # W_t = ddiag(Psi_t Psi_t^T) / n
-    rho, strengths = _fit_response_surface(batch, phi, weights, prior)
-    residuals = batch.returns - phi @ rho
-    per_trial = np.einsum("itd,it->id", batch.psi, residuals)  # sum_t psi_t^(i) (f_t^(i) - phi_t^(i) rho)
-    gradient = G @ rho + per_trial.mean(axis=0)
-    return GradientEstimate(gradient, sample_covariance_of_mean(per_trial), _model_fit(batch, phi, residuals), strengths)
+    rho, strengths = _fit_response_surface(batch, phi, weights, prior, cross_fit)
+    rho_i = rho if cross_fit else np.broadcast_to(rho, (batch.n, phi.shape[2]))
+    residuals = batch.returns - np.einsum("itm,im->it", phi, rho_i)
+    per_trial = np.einsum("itd,it->id", batch.psi, residuals) + rho_i @ G.T  # G rho + sum_t psi_t (f_t - phi_t rho)
+    gradient = per_trial.mean(axis=0)
+    covariance = sample_covariance_of_mean(batch.unit_means(per_trial))
+    return GradientEstimate(gradient, covariance, _model_fit(batch, phi, residuals), strengths)
 
 
 def natural_rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: Prior) -> GradientEstimate:
@@ -80,7 +93,8 @@ def natural_rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: Prior)
     residuals = batch.returns - phi @ rho
     per_trial = solve_min_norm(batch.empirical_fisher, np.einsum("itd,it->id", batch.psi, residuals).T).T
     gradient = fisher_inv @ (G @ rho) + per_trial.mean(axis=0)
-    return GradientEstimate(gradient, sample_covariance_of_mean(per_trial), _model_fit(batch, phi, residuals), strengths)
+    covariance = sample_covariance_of_mean(batch.unit_means(per_trial))
+    return GradientEstimate(gradient, covariance, _model_fit(batch, phi, residuals), strengths)
 
 
 def _model_fit(batch: Batch, phi: np.ndarray, residuals: np.ndarray) -> float:
