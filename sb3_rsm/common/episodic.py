@@ -23,6 +23,7 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
+from sb3_rsm.common.exploration import TrialDraws
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
@@ -56,6 +57,15 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     :param sensor_ridge: lambda, the prior on the sensor coefficients (a number or ``"loo"``)
     :param sensor_penalty: lambda_S, the penalty on sensor directions correlated with the eligibilities
     :param gamma: discount of ``gpomdp``
+    :param mirrored: run every exploration perturbation with both signs (antithetic pairs theta + eps, theta - eps,
+        every decision's draw mirrored with ``resample="step"``); ``n_trials`` must be even. The estimators treat
+        a pair as the independent unit; a constant baseline cancels within a pair (``docs/estimators.md``,
+        Extensions). False (the default) is the thesis
+    :param cross_fit: fit the baseline / response surface of trial i on the other trials (pairs) of the batch,
+        which removes the O(1/n) bias of the in-batch baselines (``mean_baseline``, ``baseline``, ``rsm``,
+        ``rsm_sensor``)
+    :param quadratic: ``"diag"`` adds the squared eligibilities to the response surface of ``rsm``, ``rsm_sensor``
+        and ``natural_rsm`` (thesis section 4.2.2); None (the default) is the linear surface
     :param sensor_memory: K > 0 fits the sensor coefficients on the trials of the previous K updates
         (:mod:`sb3_rsm.common.sensor_memory`): the sensor estimators use them as their prior (mean and
         information), every other estimator is applied to the score corrected by them, f - S h. 0 (the
@@ -99,6 +109,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         sensor_ridge: float | str = 0.0,
         sensor_penalty: float = 0.0,
         gamma: float = 1.0,
+        mirrored: bool = False,
+        cross_fit: bool = False,
+        quadratic: str | None = None,
         sensor_memory: int = 0,
         sensor_memory_decay: float = 1.0,
         std_learning_rate: float = 0.0,
@@ -127,8 +140,19 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if np.any(~np.isfinite(np.asarray(exploration_std, dtype=float))) or np.any(np.asarray(exploration_std) <= 0):
             raise ValueError(f"exploration_std must be positive and finite, got {exploration_std!r}")
         self.estimator_options = parse_options(
-            dict(ridge=ridge, sensor_ridge=sensor_ridge, sensor_penalty=sensor_penalty, gamma=gamma)
+            dict(
+                ridge=ridge,
+                sensor_ridge=sensor_ridge,
+                sensor_penalty=sensor_penalty,
+                gamma=gamma,
+                mirrored=mirrored,
+                cross_fit=cross_fit,
+                quadratic=quadratic,
+            )
         )
+        if mirrored and n_trials % 2:
+            raise ValueError(f"n_trials must be even with mirrored=True (the trials come in antithetic pairs), got {n_trials}")
+        self.mirrored = bool(mirrored)
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
@@ -269,7 +293,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         inv_var = std**-2
         self.trial_buffer.psi_cov = np.diag(inv_var)
         recorders = [TrialRecorder() for _ in range(env.num_envs)]
-        epsilons = self._draw(env.num_envs)
+        draws = TrialDraws(self._draw, self.mirrored)
+        epsilons = np.stack([draws.start(j) for j in range(env.num_envs)])
         for recorder, eps in zip(recorders, epsilons, strict=True):
             recorder.decide(eps * inv_var)
         callback.on_rollout_start()
@@ -287,10 +312,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 _check_finite("reward", rewards[j], self._n_trials_total + self.trial_buffer.size, j)
                 recorders[j].reward(float(rewards[j]))
                 if dones[j]:
-                    self._finish_trial(recorders[j], infos[j], j)
+                    self._finish_trial(recorders[j], infos[j], j, draws)
                     recorders[j] = TrialRecorder()
+                    epsilons[j] = draws.start(j)
+                elif self.resample == "step":
+                    epsilons[j] = draws.next(j)
                 if dones[j] or self.resample == "step":
-                    epsilons[j] = self._draw(1)[0]
                     recorders[j].decide(epsilons[j] * inv_var)
             self._last_obs = new_obs  # type: ignore[assignment]
         self._trial_in_progress = any(r.env_steps > 0 for r in recorders)
@@ -298,7 +325,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         callback.on_rollout_end()
         return True
 
-    def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int) -> None:
+    def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int, draws: TrialDraws) -> None:
         sensors = np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1)
         trial = self._n_trials_total + self.trial_buffer.size
         if "score" in info and len(recorder.rewards) == 1:
@@ -311,8 +338,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 f"trial {trial} (env {env_index}): info['sensors'] has {sensors.size} features, "
                 f"the environment declared sensor_dim={self.sensor_dim}"
             )
-        if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
-            self.trial_buffer.add(recorder, sensors)
+        for done_recorder, done_sensors in draws.finish(env_index, (recorder, sensors)):  # a mirrored pair: both at once
+            if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
+                self.trial_buffer.add(done_recorder, done_sensors)
 
     # --- the update ---------------------------------------------------------------------------
 
