@@ -48,6 +48,19 @@ CONFIGS: list[tuple[str, str, dict[str, Any], int]] = [
     ("rsm_sensor + memory 10", "rsm_sensor", {}, 10),
     ("rsm_sensor loo + memory 10", "rsm_sensor", {"ridge": "loo", "sensor_ridge": "loo"}, 10),
     ("natural_sensor ridge=loo + memory 10", "natural_sensor", {"ridge": "loo"}, 10),
+    # the extensions of issue #14; "mirrored" rows run on batches collected in antithetic pairs (the same number of
+    # trials, rounded down to even)
+    ("reinforce mirrored", "reinforce", {"mirrored": True}, 0),
+    ("rsm mirrored", "rsm", {"mirrored": True}, 0),
+    ("rsm mirrored ridge=loo", "rsm", {"mirrored": True, "ridge": "loo"}, 0),
+    ("mean_baseline", "mean_baseline", {}, 0),
+    ("mean_baseline cross_fit", "mean_baseline", {"cross_fit": True}, 0),
+    ("baseline cross_fit", "baseline", {"cross_fit": True}, 0),
+    ("rsm cross_fit", "rsm", {"cross_fit": True}, 0),
+    ("rsm quadratic", "rsm", {"quadratic": "diag"}, 0),
+    ("rsm quadratic ridge=loo", "rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
+    ("natural_rsm quadratic ridge=loo", "natural_rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
+    ("rsm mirrored quadratic ridge=loo", "rsm", {"mirrored": True, "quadratic": "diag", "ridge": "loo"}, 0),
 ]
 _ZOO_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty")
 
@@ -87,18 +100,32 @@ def pooled_reference(batches: list, skip: int, std: np.ndarray) -> np.ndarray:
 
 
 def errors_of(
-    env_id: str, batches: list, references: np.ndarray, stds: list[np.ndarray], first: int
+    env_id: str,
+    batches: list,
+    references: np.ndarray,
+    stds: list[np.ndarray],
+    first: int,
+    mirrored_batches: list | None = None,
+    configs: list[str] | None = None,
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before."""
+    """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before.
+
+    The ``mirrored`` configurations are applied to ``mirrored_batches`` (independent of ``batches``, so the same
+    references serve); ``configs`` keeps only the labels listed (and always "baseline", the ratios' reference)."""
     out = {}
     for label, method, raw_options, K in CONFIGS:
+        if configs is not None and label not in configs and label != "baseline":
+            continue
         options = options_of(env_id, raw_options)
+        source = mirrored_batches if options.get("mirrored") else batches
+        if source is None:
+            continue
         sq, cos = [], []
         for b in range(first, len(batches)):
             memory = SensorMemory(K)
             for j in range(max(0, b - K), b):
                 memory.add(*batches[j], std=stds[j])
-            psi, rewards, sensors = batches[b]
+            psi, rewards, sensors = source[b]
             std = stds[b]
             opts = options_with_memory(memory, method, options)
             uses_sensors = method in SENSOR_METHODS or opts.get("sensor_prior_mean") is not None
@@ -116,7 +143,9 @@ def errors_of(
     return out
 
 
-def fixed_policy(env_id: str, policy: str, n_batches: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def fixed_policy(
+    env_id: str, policy: str, n_batches: int, seed: int, configs: list[str] | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     s = task_settings(env_id)
     theta = s["theta"]
     if policy == "partly learned":
@@ -130,11 +159,18 @@ def fixed_policy(env_id: str, policy: str, n_batches: int, seed: int) -> dict[st
             total_cov = gym.make(env_id).unwrapped.total_cov(np.diag(s["std"] ** 2))
         theta = partly_learned_policy(family, theta, total_cov)
     batches = collect_batches(env_id, {}, theta, s["std"], s["n"], K_MAX + n_batches, s["resample"], seed)
+    mirrored = None
+    if any(o.get("mirrored") and (configs is None or label in configs) for label, _, o, _ in CONFIGS):
+        even = s["n"] - s["n"] % 2
+        # only the evaluated batches: no memory row is mirrored
+        mirrored = [None] * K_MAX + collect_batches(
+            env_id, {}, theta, s["std"], even, n_batches, s["resample"], seed + 1, True
+        )
     if env_id.startswith("Cannon"):
         references = np.tile(exact_reference(env_id, theta, s["std"]), (len(batches), 1))
     else:
         references = np.array([pooled_reference(batches, j, s["std"]) for j in range(len(batches))])
-    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX)
+    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX, mirrored, configs)
 
 
 def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -194,11 +230,12 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1000)
     parser.add_argument("--along-runs", type=int, default=0, metavar="RUNS", help="also measure along RUNS learning runs")
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"])
+    parser.add_argument("--configs", nargs="+", default=None, metavar="LABEL", help="only these rows (and baseline)")
     args = parser.parse_args()
     for env_id in args.tasks:
         for policy in args.policies:
             start = time.perf_counter()
-            result = fixed_policy(env_id, policy, args.batches, args.seed)
+            result = fixed_policy(env_id, policy, args.batches, args.seed, args.configs)
             report(f"{env_id}, {policy} policy, {time.perf_counter() - start:.0f} s", result, args.seed)
         if args.along_runs:
             start = time.perf_counter()

@@ -96,8 +96,10 @@ def collect_batches(
     n_batches: int,
     resample: str,
     seed: int,
+    mirrored: bool = False,
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """``n_batches`` batches (psi (n, T, d), rewards (n, T), sensors (n, d_s)) at a fixed policy.
+    """``n_batches`` batches (psi (n, T, d), rewards (n, T), sensors (n, d_s)) at a fixed policy
+    (``mirrored``: in antithetic pairs, rows 2k and 2k + 1).
 
     The trials come from the algorithms' own trial collection (a :class:`~sb3_rsm.REINFORCE` whose policy
     never moves), so the study measures exactly what training sees: the exploration draws, the clipping of
@@ -118,6 +120,7 @@ def collect_batches(
         n_trials=n_trials,
         exploration_std=np.asarray(exploration_std, dtype=np.float64),
         resample=resample,
+        mirrored=mirrored,
         policy_kwargs={"initial_mean": np.asarray(theta, dtype=np.float64)},
         seed=seed,
     )
