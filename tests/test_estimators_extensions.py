@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from test_estimators_reference import assert_mean, cov_and_se, rejected, run_many, trace_and_se
 
-from sb3_rsm.estimators import estimate, estimate_with_stats, min_trials
+from sb3_rsm.estimators import ReusedTrials, estimate, estimate_with_stats, min_trials
 
 Z = 4.5
 SIGMA = np.array([[1.0, 0.3], [0.3, 0.5]])
@@ -272,3 +272,75 @@ def test_quadratic_option_is_checked():
     psi, f, _ = draws(8, 1, 0, False)
     with pytest.raises(ValueError, match=r"option 'quadratic' must be one of \(None, 'diag'\)"):
         estimate("rsm", psi[0], f[0], SIGMA, quadratic="full")
+
+
+# ----------------------------------------------------------------------------------------------
+# Reuse of earlier steps' trials (importance sampling, thesis 6.2)
+# ----------------------------------------------------------------------------------------------
+def _reused(rng: np.random.Generator, m: int, q: np.ndarray = Q_FULL) -> ReusedTrials:
+    """m trials of the same model drawn at the current policy (importance weights 1)."""
+    psi = (rng.standard_normal((m, 2)) @ np.linalg.cholesky(SIGMA).T)[:, None, :]
+    f = psi[:, 0] @ A + np.einsum("ni,ij,nj->n", psi[:, 0], q, psi[:, 0]) + B + NOISE * rng.standard_normal(m)
+    return ReusedTrials(psi, f[:, None], np.zeros((m, 0)), np.ones(m))
+
+
+def test_reused_trials_in_the_fit_keep_the_estimate_unbiased_with_cross_fit():
+    """n = 4 current trials, m = 40 reused ones from the same distribution, curved score. With cross_fit the fit of
+    trial i's baseline / surface holds the other current trials and the reused ones, all independent of trial i:
+    baseline and rsm -> Sigma a (R = 4000). Without cross_fit the in-batch bias remains but is diluted: the eq. 2.9
+    baseline's bias at n = 4 (asserted > 9 SE without reuse) is within 4.5 SE of zero with the 40 reused trials."""
+    rng = np.random.default_rng(11)
+    psi, f, _ = draws(4, 4000, 12, False)
+    reused = [_reused(rng, 40) for _ in range(len(psi))]
+    truth = SIGMA @ A
+    for method in ("baseline", "rsm"):
+        g = np.array([estimate(method, psi[r], f[r], SIGMA, reuse_trials=reused[r], cross_fit=True) for r in range(len(psi))])
+        assert_mean(g, truth, Z, f"{method} reuse + cross_fit")
+    g = np.array([estimate("baseline", psi[r], f[r], SIGMA, reuse_trials=reused[r]) for r in range(len(psi))])
+    assert_mean(g, truth, Z, "baseline reuse, in-batch")
+    assert rejected(samples("baseline", 4, 4000, 12, False), truth)
+
+
+def test_reused_trials_reduce_the_variance_of_a_fitted_surface():
+    """rsm at n = 8 on the curved score: the surface fitted on 40 more trials is closer to the best linear one, so
+    tr Cov falls (measured 2.4 -> ~1.9); and with weights 0 the reused trials change nothing."""
+    rng = np.random.default_rng(13)
+    psi, f, _ = draws(8, 6000, 1, False)
+    reused = [_reused(rng, 40) for _ in range(len(psi))]
+    g = np.array([estimate("rsm", psi[r], f[r], SIGMA, reuse_trials=reused[r]) for r in range(len(psi))])
+    with_reuse, plain = trace_and_se(g), trace_and_se(samples("rsm", 8, 6000, 1, False))
+    assert plain[0] - with_reuse[0] > Z * np.hypot(plain[1], with_reuse[1]), (with_reuse, plain)
+    zero = ReusedTrials(reused[0].psi, reused[0].rewards, reused[0].sensors, np.zeros(40))
+    np.testing.assert_allclose(estimate("rsm", psi[0], f[0], SIGMA, reuse_trials=zero), samples("rsm", 8, 6000, 1, False)[0])
+
+
+def test_trial_reuse_weights_are_the_likelihood_ratios():
+    """TrialReuse: at the policy that drew them the weights are all 1 (ESS = m) and psi is unchanged; at a moved
+    policy psi is Sigma^-1 (a - theta) and the weights are proportional to N(a; theta, s) / N(a; theta_k, s_k)
+    truncated at sqrt(m) x their mean, scaled to sum to the ESS."""
+    from sb3_rsm.common.reuse import TrialReuse
+
+    rng = np.random.default_rng(14)
+    theta, std = np.array([1.0, -2.0]), np.array([0.5, 2.0])
+    psi = rng.standard_normal((6, 1, 2)) / std
+    memory = TrialReuse(2)
+    memory.add(psi, rng.standard_normal((6, 1)), np.zeros((6, 0)), theta, std)
+    same = memory.trials(theta, std, 1)
+    np.testing.assert_allclose(same.psi, psi)
+    np.testing.assert_allclose(same.weights, np.ones(6))
+    assert memory.effective_size == pytest.approx(6.0)
+    new_theta, new_std = theta + np.array([0.3, 0.5]), std * 1.2
+    moved = memory.trials(new_theta, new_std, 1)
+    actions = theta + psi[:, 0] * std**2
+    np.testing.assert_allclose(moved.psi[:, 0], (actions - new_theta) / new_std**2)
+
+    def log_normal(x, mean, s):
+        return -0.5 * np.sum(((x - mean) / s) ** 2, axis=1) - np.sum(np.log(s))
+
+    ratio = np.exp(log_normal(actions, new_theta, new_std) - log_normal(actions, theta, std))
+    truncated = np.minimum(ratio, np.sqrt(6) * ratio.mean())
+    assert np.sum(truncated < ratio) == 1  # these draws have one ratio above the cap
+    ratio = truncated
+    np.testing.assert_allclose(moved.weights, ratio / ratio.sum() * memory.effective_size)
+    assert memory.effective_size == pytest.approx(ratio.sum() ** 2 / np.sum(ratio**2))
+    assert memory.trials(theta, std, 3) is None  # trials of another length are not reused

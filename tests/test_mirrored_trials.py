@@ -89,3 +89,26 @@ def test_save_load_keeps_mirrored_and_resumes_the_same_run(tmp_path, cls):
     assert loaded.estimator_options["quadratic"] == kwargs.get("quadratic")
     loaded.learn(2 * 6, reset_num_timesteps=False)
     np.testing.assert_array_equal(loaded.policy.mean, straight.policy.mean)
+
+
+def test_reuse_runs_logs_the_effective_size_and_survives_save_load(tmp_path):
+    """reuse=3: from the second update on the fit sees the earlier trials (train/reuse_ess logged, at most 3 batches
+    of 6); a reloaded model continues the same run (Cannon0 is noise-free). An estimator that does not read
+    ``reuse_trials`` is refused."""
+    from stable_baselines3.common.logger import configure
+
+    kwargs = dict(n_trials=6, reuse=3, cross_fit=True, seed=4, **CANNON)
+    straight = RSM("ConstantPolicy", gym.make("Cannon0-v0"), **kwargs)
+    straight.set_logger(configure(str(tmp_path / "log"), ["csv"]))
+    straight.learn(5 * 6)
+    assert straight.trial_reuse.n_trials == 18 and 0 < straight.trial_reuse.effective_size <= 18
+    first = RSM("ConstantPolicy", gym.make("Cannon0-v0"), **kwargs)
+    first.learn(2 * 6)
+    first.save(tmp_path / "model")
+    loaded = RSM.load(tmp_path / "model", env=DummyVecEnv([lambda: gym.make("Cannon0-v0")]))
+    loaded.learn(3 * 6, reset_num_timesteps=False)
+    np.testing.assert_array_equal(loaded.policy.mean, straight.policy.mean)
+    log = (tmp_path / "log" / "progress.csv").read_text()
+    assert "train/reuse_ess" in log.splitlines()[0]
+    with pytest.raises(ValueError, match=r"reuse=2 applies to the estimators \['baseline', 'rsm', 'rsm_sensor'\]"):
+        REINFORCE("ConstantPolicy", gym.make("Cannon0-v0"), estimator="gpomdp", reuse=2, **CANNON)

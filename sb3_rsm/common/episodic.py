@@ -25,9 +25,10 @@ from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
 from sb3_rsm.common.exploration import TrialDraws
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
+from sb3_rsm.common.reuse import TrialReuse
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
-from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
+from sb3_rsm.estimators import NATURAL_METHODS, REUSE_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
 from sb3_rsm.estimators._batch import parse_options
 
 SelfEpisodic = TypeVar("SelfEpisodic", bound="EpisodicPolicyGradient")
@@ -66,6 +67,11 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         ``rsm_sensor``)
     :param quadratic: ``"diag"`` adds the squared eligibilities to the response surface of ``rsm``, ``rsm_sensor``
         and ``natural_rsm`` (thesis section 4.2.2); None (the default) is the linear surface
+    :param reuse: K > 0 lets the trials of the previous K updates join the fit of the baseline / response surface
+        (``baseline``, ``rsm``, ``rsm_sensor``), weighted by the likelihood ratio of the current exploration to the
+        one that drew them, truncated and self-normalised (:mod:`sb3_rsm.common.reuse`, thesis section 6.2; the
+        effective sample size is logged as ``train/reuse_ess``). The gradient's own term stays on the current batch;
+        with ``cross_fit=True`` the estimate is unbiased. 0 (the default) is the thesis
     :param sensor_memory: K > 0 fits the sensor coefficients on the trials of the previous K updates
         (:mod:`sb3_rsm.common.sensor_memory`): the sensor estimators use them as their prior (mean and
         information), every other estimator is applied to the score corrected by them, f - S h. 0 (the
@@ -112,6 +118,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         mirrored: bool = False,
         cross_fit: bool = False,
         quadratic: str | None = None,
+        reuse: int = 0,
         sensor_memory: int = 0,
         sensor_memory_decay: float = 1.0,
         std_learning_rate: float = 0.0,
@@ -153,6 +160,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if mirrored and n_trials % 2:
             raise ValueError(f"n_trials must be even with mirrored=True (the trials come in antithetic pairs), got {n_trials}")
         self.mirrored = bool(mirrored)
+        self.trial_reuse = TrialReuse(reuse)
+        if reuse and self.estimator not in REUSE_METHODS:
+            raise ValueError(f"reuse={reuse} applies to the estimators {sorted(REUSE_METHODS)}, not {self.estimator!r}")
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
@@ -351,10 +361,13 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
         options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
+        if self.trial_reuse.size:
+            options = {**options, "reuse_trials": self.trial_reuse.trials(self.policy.mean, std, psi.shape[1])}
         uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
         stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
         self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
         old_theta = self.policy.mean
+        self.trial_reuse.add(psi, rewards, sensors, old_theta, std)
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
         direction, exploration_factor = self._adapt_step_length(direction, std)
         self._update_learning_rate(self.policy.optimizer)
@@ -430,6 +443,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             self.logger.record(f"train/{name}", strength)
         if self.sensor_memory.size:
             self.logger.record("train/sensor_memory_trials", self.sensor_memory.n_trials)
+        if self.trial_reuse.size and np.isfinite(self.trial_reuse.effective_size):
+            self.logger.record("train/reuse_ess", self.trial_reuse.effective_size)
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
         if self.step_length is not None:
             self.logger.record("train/step_multiplier", self.step_length.multiplier)

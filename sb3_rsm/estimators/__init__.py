@@ -18,12 +18,20 @@ from sb3_rsm.estimators._batch import (
     LOO,
     OPTION_DEFAULTS,
     Batch,
+    ReusedTrials,
     check_sensor_prior,
     make_batch,
     parse_options,
     strength_is_positive,
 )
-from sb3_rsm.estimators._methods import CROSS_FIT_METHODS, NATURAL_METHODS, QUADRATIC_METHODS, REGISTRY, SENSOR_METHODS
+from sb3_rsm.estimators._methods import (
+    CROSS_FIT_METHODS,
+    NATURAL_METHODS,
+    QUADRATIC_METHODS,
+    REGISTRY,
+    REUSE_METHODS,
+    SENSOR_METHODS,
+)
 from sb3_rsm.estimators._steps import GradientEstimate
 
 __all__ = [
@@ -33,8 +41,10 @@ __all__ = [
     "NATURAL_METHODS",
     "OPTION_DEFAULTS",
     "QUADRATIC_METHODS",
+    "REUSE_METHODS",
     "SENSOR_METHODS",
     "GradientEstimate",
+    "ReusedTrials",
     "estimate",
     "estimate_with_stats",
     "min_trials",
@@ -80,6 +90,8 @@ def estimate_with_stats(
         why = f"method {method!r}" if method in SENSOR_METHODS else "sensor_prior_mean"
         raise ValueError(f"sensors: {why} needs sensor data (an (n, d_s) array), got None")
     check_sensor_prior(opts, batch.T, batch.d_s)
+    if opts["reuse_trials"] is not None:
+        opts["reuse_trials"].check(batch)
     needed = min_trials(method, batch.T, batch.d, batch.d_s, **options)
     if batch.n < needed:
         raise ValueError(

@@ -20,6 +20,7 @@ __all__ = [
     "OPTION_DEFAULTS",
     "QUADRATIC_FORMS",
     "Batch",
+    "ReusedTrials",
     "check_pairs",
     "check_sensor_prior",
     "make_batch",
@@ -37,6 +38,7 @@ OPTION_DEFAULTS: dict[str, Any] = {
     "mirrored": False,
     "cross_fit": False,
     "quadratic": None,
+    "reuse_trials": None,
 }
 LOO = "loo"  # a prior strength chosen by leave-one-out cross-validation (thesis section 4.3.1)
 _MAY_BE_LOO = frozenset({"ridge", "sensor_ridge"})
@@ -63,6 +65,11 @@ def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
             if not isinstance(value, bool | np.bool_):
                 raise ValueError(f"option {name!r} must be True or False, got {value!r}")
             parsed[name] = bool(value)
+            continue
+        if name == "reuse_trials":
+            if value is not None and not isinstance(value, ReusedTrials):
+                raise ValueError(f"option 'reuse_trials' must be a ReusedTrials or None, got {type(value).__name__}")
+            parsed[name] = value
             continue
         if name == "quadratic":
             if value not in QUADRATIC_FORMS:
@@ -177,6 +184,38 @@ class Batch:
         """F_e = (1/n) sum_t Psi_t^T Psi_t, (d, d)."""
         flat = self.psi.reshape(-1, self.d)
         return flat.T @ flat / self.n
+
+
+@dataclass(frozen=True)
+class ReusedTrials:
+    """Trials of earlier steps for the nuisance fits (baseline, response surface) of the current one (thesis 6.2).
+
+    :param psi: (m, T, d) eligibilities of their actions at the *current* policy, Sigma_e^-1 (a - theta)
+    :param rewards: (m, T)
+    :param sensors: (m, d_s)
+    :param weights: (m,) importance weights of the current exploration against the one that drew them
+        (self-normalised and truncated by the caller; a trial counts as ``weights[i]`` current trials)
+    """
+
+    psi: np.ndarray
+    rewards: np.ndarray
+    sensors: np.ndarray
+    weights: np.ndarray
+
+    def check(self, batch: Batch) -> None:
+        m = self.psi.shape[0]
+        shapes = (self.psi.shape, self.rewards.shape, self.sensors.shape, self.weights.shape)
+        if shapes != ((m, batch.T, batch.d), (m, batch.T), (m, batch.d_s), (m,)):
+            raise ValueError(
+                f"reuse_trials: shapes {shapes} do not match the batch's (m, T={batch.T}, d={batch.d}), (m, T), "
+                f"(m, d_s={batch.d_s}), (m,)"
+            )
+        if m % batch.unit_size:
+            raise ValueError(f"reuse_trials: mirrored batches reuse whole pairs, got m={m} trials")
+        if not all(np.isfinite(a).all() for a in (self.psi, self.rewards, self.sensors, self.weights)):
+            raise ValueError("reuse_trials: non-finite values")
+        if np.any(self.weights < 0):
+            raise ValueError("reuse_trials: weights must be >= 0")
 
 
 def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None, mirrored: bool = False) -> Batch:

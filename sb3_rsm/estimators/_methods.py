@@ -139,18 +139,33 @@ def _sensor_prior(
     return Prior(fixed, blocks)
 
 
+def _reused_rows(
+    batch: Batch, opts: Options, features: Callable[[Batch], np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """(phi, W, f) of the ``reuse_trials`` (thesis 6.2): W_t = v_i |psi_t|^2 / n, so that a reused trial of
+    importance weight v_i counts as v_i trials of this batch in the fit of rho."""
+    reused = opts["reuse_trials"]
+    if reused is None:
+        return None
+    old = Batch(reused.psi, reused.rewards, batch.fisher / batch.T, reused.sensors)  # Sigma of the current exploration
+    weights = reused.weights[:, None] * np.einsum("itd,itd->it", old.psi, old.psi) / batch.n
+    return features(old), weights, old.returns
+
+
 def baseline(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with phi_t = e_t, G = 0: the variance-optimal constant baseline per decision (eq. 2.9);
     ``cross_fit``: b_t for trial i from the other units, sum_j |psi_t^(j)|^2 f_t^(j) / sum_j |psi_t^(j)|^2."""
     prior = _ridge(batch, batch.T, opts)
-    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), prior, opts["cross_fit"])
+    reused = _reused_rows(batch, opts, _decision_indicators)
+    return rsm_step(batch, _decision_indicators(batch), np.zeros((batch.d, batch.T)), prior, opts["cross_fit"], reused)
 
 
 def rsm(batch: Batch, opts: Options) -> GradientEstimate:
     """RSM step with the linear response surface phi_t = [e_t, sum_{u>=t} psi_u] (Alg. 4.1/4.3), plus the
     squares of the slopes with ``quadratic="diag"`` (section 4.2.2)."""
     phi, G = _linear_features(batch, with_sensors=False, quadratic=opts["quadratic"])
-    return rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts), opts["cross_fit"])
+    reused = _reused_rows(batch, opts, lambda b: _linear_features(b, False, opts["quadratic"])[0])
+    return rsm_step(batch, phi, G, _ridge(batch, phi.shape[2], opts), opts["cross_fit"], reused)
 
 
 def rsm_sensor(batch: Batch, opts: Options) -> GradientEstimate:
@@ -159,7 +174,8 @@ def rsm_sensor(batch: Batch, opts: Options) -> GradientEstimate:
     trial_weight = float(np.einsum("itd,itd->", batch.psi, batch.psi)) / batch.n**2  # mean_i sum_t W_t[i]
     first = phi.shape[2] - batch.d_s  # the sensor block is last
     prior = _sensor_prior(batch, opts, batch.psi, first, batch.T, phi.shape[2], trial_weight)
-    return rsm_step(batch, phi, G, prior, opts["cross_fit"])
+    reused = _reused_rows(batch, opts, lambda b: _linear_features(b, True, opts["quadratic"])[0])
+    return rsm_step(batch, phi, G, prior, opts["cross_fit"], reused)
 
 
 def natural(batch: Batch, opts: Options) -> GradientEstimate:
@@ -211,3 +227,4 @@ SENSOR_METHODS = frozenset({"natural_sensor", "rsm_sensor"})
 NATURAL_METHODS = frozenset({"natural", "natural_baseline", "natural_rsm", "natural_sensor"})
 CROSS_FIT_METHODS = frozenset({"mean_baseline", "baseline", "rsm", "rsm_sensor"})  # the ones that read ``cross_fit``
 QUADRATIC_METHODS = frozenset({"rsm", "rsm_sensor", "natural_rsm"})  # the ones that read ``quadratic``
+REUSE_METHODS = frozenset({"baseline", "rsm", "rsm_sensor"})  # the ones that read ``reuse_trials``

@@ -55,27 +55,44 @@ def sample_covariance_of_mean(contributions: np.ndarray) -> np.ndarray:
 
 
 def _fit_response_surface(
-    batch: Batch, phi: np.ndarray, weights: np.ndarray, prior: Prior, cross_fit: bool = False
+    batch: Batch,
+    phi: np.ndarray,
+    weights: np.ndarray,
+    prior: Prior,
+    cross_fit: bool = False,
+    reused: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """rho = (sum_t Phi_t^T W_t Phi_t + Lambda_rho)^-1 sum_t Phi_t^T W_t f_t, W_t diagonal, fitted on the independent
-    units (a mirrored pair is one). ``cross_fit``: one rho per trial, (n, m), fitted on the other units only."""
+    units (a mirrored pair is one) and the ``reused`` rows (phi, weights, returns) of earlier steps.
+    ``cross_fit``: one rho per trial, (n, m), fitted without the trial's own unit."""
     if phi.shape[2] == 0:
         return np.zeros((batch.n, 0) if cross_fit else 0), {}
     X, w, f = (batch.grouped(a) for a in (phi, weights, batch.returns))
+    if reused is not None:  # earlier steps' rows, grouped like the batch's (pairs stay together)
+        X, w, f = (np.concatenate([a, batch.grouped(b)]) for a, b in zip((X, w, f), reused, strict=True))
     rho, strengths = fit_with_prior(X, w, f, prior)
     if cross_fit:  # the strengths stay those chosen on the whole batch
-        rho = np.repeat(loo_coefficients(X, w, f, prior.matrix(strengths)), batch.unit_size, axis=0)
+        own = loo_coefficients(X, w, f, prior.matrix(strengths))[: batch.n // batch.unit_size]
+        rho = np.repeat(own, batch.unit_size, axis=0)
     return rho, strengths
 
 
-def rsm_step(batch: Batch, phi: np.ndarray, G: np.ndarray, prior: Prior, cross_fit: bool = False) -> GradientEstimate:
+def rsm_step(
+    batch: Batch,
+    phi: np.ndarray,
+    G: np.ndarray,
+    prior: Prior,
+    cross_fit: bool = False,
+    reused: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> GradientEstimate:
     """Alg. 4.3 (Alg. 4.1 when T = 1): g = G rho + (1/n) sum_t Psi_t^T (f_t - Phi_t rho).
 
     ``cross_fit``: g = (1/n) sum_i [G rho_(-i) + sum_t psi_t^(i) (f_t^(i) - phi_t^(i) rho_(-i))] with rho_(-i) fitted
     without trial i (its pair): each term has mean grad V whatever the score, since rho_(-i) is independent of trial i.
+    ``reused``: earlier steps' (phi, W, f) rows join the fit of rho only; the gradient's terms stay on-policy.
     """
     weights = np.einsum("itd,itd->it", batch.psi, batch.psi) / batch.n  # W_t = ddiag(Psi_t Psi_t^T) / n
-    rho, strengths = _fit_response_surface(batch, phi, weights, prior, cross_fit)
+    rho, strengths = _fit_response_surface(batch, phi, weights, prior, cross_fit, reused)
     rho_i = rho if cross_fit else np.broadcast_to(rho, (batch.n, phi.shape[2]))
     residuals = batch.returns - np.einsum("itm,im->it", phi, rho_i)
     per_trial = np.einsum("itd,it->id", batch.psi, residuals) + rho_i @ G.T  # G rho + sum_t psi_t (f_t - phi_t rho)
