@@ -1,6 +1,7 @@
 """Gradient accuracy of the sensor-memory estimators against the thesis's in-batch forms.
 
-Run ``python benchmarks/gradient_quality.py [--tasks ...] [--batches B] [--seed S] [--along-runs]``.
+Run ``python benchmarks/gradient_quality.py [--tasks ...] [--batches B] [--seed S] [--along-runs] [--configs ...]``;
+``--reuse-steps 0 0.5 2`` runs only the study of ``reuse=3`` (:func:`reuse_study`).
 
 Fixed policies (the zoo configs' initial plan, and half-way to a known good plan): ``K_MAX + B`` consecutive
 batches of the thesis's n trials are collected by the algorithms' own trial collection
@@ -173,6 +174,58 @@ def fixed_policy(
     return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX, mirrored, configs)
 
 
+# (label, estimator, options); every "reuse" row sees the REUSE_K batches drawn along a path of steps towards theta
+REUSE_K = 3
+REUSE_CONFIGS: list[tuple[str, str, dict[str, Any], bool]] = [
+    ("baseline", "baseline", {}, False),
+    ("baseline reuse 3", "baseline", {}, True),
+    ("baseline cross_fit reuse 3", "baseline", {"cross_fit": True}, True),
+    ("rsm ridge=loo", "rsm", {"ridge": "loo"}, False),
+    ("rsm ridge=loo reuse 3", "rsm", {"ridge": "loo"}, True),
+    ("rsm cross_fit ridge=loo reuse 3", "rsm", {"ridge": "loo", "cross_fit": True}, True),
+    ("rsm quadratic ridge=loo reuse 3", "rsm", {"ridge": "loo", "quadratic": "diag"}, True),
+]
+
+
+def reuse_study(env_id: str, step: float, n_batches: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Importance-sampled reuse (``reuse=3``) when the earlier steps were ``step`` exploration stds long.
+
+    Before each evaluated batch at the initial policy theta, REUSE_K batches are drawn at theta - k step sigma u
+    (k = 1 .. K, u a fixed random unit direction in std units): the trials the last K steps of a run that moved
+    straight towards theta would leave. Step 0 is reuse at the same policy (weights 1)."""
+    from sb3_rsm.common.reuse import TrialReuse
+
+    s = task_settings(env_id)
+    theta, std = s["theta"], s["std"]
+    direction = np.random.default_rng(seed).standard_normal(theta.size)
+    direction /= np.linalg.norm(direction)
+    batches = collect_batches(env_id, {}, theta, std, s["n"], n_batches, s["resample"], seed)
+    if env_id.startswith("Cannon"):
+        references = np.tile(exact_reference(env_id, theta, std), (n_batches, 1))
+    else:
+        references = np.array([pooled_reference(batches, j, std) for j in range(n_batches)])
+    old = {
+        k: collect_batches(env_id, {}, theta - k * step * std * direction, std, s["n"], n_batches, s["resample"], seed + k)
+        for k in range(1, REUSE_K + 1)
+    }
+    out: dict[str, tuple[list, list]] = {label: ([], []) for label, *_ in REUSE_CONFIGS}
+    ess = []
+    for b, (psi, rewards, _) in enumerate(batches):
+        memory = TrialReuse(REUSE_K)
+        for k in range(REUSE_K, 0, -1):
+            memory.add(*old[k][b], theta=theta - k * step * std * direction, std=std)
+        reused = memory.trials(theta, std, psi.shape[1])
+        ess.append(memory.effective_size)
+        for label, method, options, with_reuse in REUSE_CONFIGS:
+            extra = {"reuse_trials": reused} if with_reuse else {}
+            g = estimate(method, psi, rewards, np.diag(std**-2), **options, **extra)
+            z, z_ref = std * g, std * references[b]
+            out[label][0].append(float(np.sum((z - z_ref) ** 2)))
+            out[label][1].append(float(z @ z_ref / max(np.linalg.norm(z) * np.linalg.norm(z_ref), 1e-300)))
+    print(f"\n{env_id}, steps of {step} stds: reused {REUSE_K * s['n']} trials, mean ESS {np.mean(ess):.1f}")
+    return {label: (np.array(sq), np.array(cos)) for label, (sq, cos) in out.items()}
+
+
 def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Batches of learning runs; the reference at each step's policy from fresh batches there."""
     from sb3_rsm.zoo import model_from_config
@@ -231,7 +284,17 @@ def main() -> None:
     parser.add_argument("--along-runs", type=int, default=0, metavar="RUNS", help="also measure along RUNS learning runs")
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"])
     parser.add_argument("--configs", nargs="+", default=None, metavar="LABEL", help="only these rows (and baseline)")
+    parser.add_argument(
+        "--reuse-steps", nargs="+", type=float, default=None, metavar="STDS", help="only the reuse study, at these steps"
+    )
     args = parser.parse_args()
+    if args.reuse_steps is not None:
+        for env_id in args.tasks:
+            for step in args.reuse_steps:
+                start = time.perf_counter()
+                result = reuse_study(env_id, step, args.batches, args.seed)
+                report(f"{env_id}, reuse after steps of {step} stds, {time.perf_counter() - start:.0f} s", result, args.seed)
+        return
     for env_id in args.tasks:
         for policy in args.policies:
             start = time.perf_counter()

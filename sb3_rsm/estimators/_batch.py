@@ -204,8 +204,9 @@ class ReusedTrials:
 
     def check(self, batch: Batch) -> None:
         m = self.psi.shape[0]
+        d_s = self.sensors.shape[1] if batch.d_s == 0 else batch.d_s  # a batch without sensors ignores theirs
         shapes = (self.psi.shape, self.rewards.shape, self.sensors.shape, self.weights.shape)
-        if shapes != ((m, batch.T, batch.d), (m, batch.T), (m, batch.d_s), (m,)):
+        if shapes != ((m, batch.T, batch.d), (m, batch.T), (m, d_s), (m,)):
             raise ValueError(
                 f"reuse_trials: shapes {shapes} do not match the batch's (m, T={batch.T}, d={batch.d}), (m, T), "
                 f"(m, d_s={batch.d_s}), (m,)"

@@ -147,7 +147,8 @@ def _reused_rows(
     reused = opts["reuse_trials"]
     if reused is None:
         return None
-    old = Batch(reused.psi, reused.rewards, batch.fisher / batch.T, reused.sensors)  # Sigma of the current exploration
+    sensors = reused.sensors[:, : batch.d_s]  # none if the batch has none
+    old = Batch(reused.psi, reused.rewards, batch.fisher / batch.T, sensors)  # Sigma of the current exploration
     weights = reused.weights[:, None] * np.einsum("itd,itd->it", old.psi, old.psi) / batch.n
     return features(old), weights, old.returns
 
