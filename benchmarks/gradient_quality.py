@@ -1,6 +1,7 @@
 """Gradient accuracy of the sensor-memory estimators against the thesis's in-batch forms.
 
-Run ``python benchmarks/gradient_quality.py [--tasks ...] [--batches B] [--seed S] [--along-runs]``.
+Run ``python benchmarks/gradient_quality.py [--tasks ...] [--batches B] [--seed S] [--along-runs] [--configs ...]``;
+``--reuse-steps 0 0.5 2`` runs only the study of ``reuse=3`` (:func:`reuse_study`).
 
 Fixed policies (the zoo configs' initial plan, and half-way to a known good plan): ``K_MAX + B`` consecutive
 batches of the thesis's n trials are collected by the algorithms' own trial collection
@@ -56,6 +57,19 @@ CONFIGS: list[tuple[str, str, dict[str, Any], int]] = [
         {"ridge": "loo", "sensor_ridge": "loo", "sensor_features": "quadratic"},
         10,
     ),
+    # the extensions of issue #14; "mirrored" rows run on batches collected in antithetic pairs (the same number of
+    # trials, rounded down to even)
+    ("reinforce mirrored", "reinforce", {"mirrored": True}, 0),
+    ("rsm mirrored", "rsm", {"mirrored": True}, 0),
+    ("rsm mirrored ridge=loo", "rsm", {"mirrored": True, "ridge": "loo"}, 0),
+    ("mean_baseline", "mean_baseline", {}, 0),
+    ("mean_baseline cross_fit", "mean_baseline", {"cross_fit": True}, 0),
+    ("baseline cross_fit", "baseline", {"cross_fit": True}, 0),
+    ("rsm cross_fit", "rsm", {"cross_fit": True}, 0),
+    ("rsm quadratic", "rsm", {"quadratic": "diag"}, 0),
+    ("rsm quadratic ridge=loo", "rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
+    ("natural_rsm quadratic ridge=loo", "natural_rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
+    ("rsm mirrored quadratic ridge=loo", "rsm", {"mirrored": True, "quadratic": "diag", "ridge": "loo"}, 0),
 ]
 _ZOO_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty")
 
@@ -70,9 +84,6 @@ def task_settings(env_id: str) -> dict[str, Any]:
         "n": int(entry["n_trials"]),
         "resample": entry.get("resample", "trial"),
     }
-
-
-SELECTED: list[str] = []  # --configs: the labels to run (the baseline always runs: every ratio needs it)
 
 
 def options_of(env_id: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -98,23 +109,36 @@ def pooled_reference(batches: list, skip: int, std: np.ndarray) -> np.ndarray:
 
 
 def errors_of(
-    env_id: str, batches: list, references: np.ndarray, stds: list[np.ndarray], first: int
+    env_id: str,
+    batches: list,
+    references: np.ndarray,
+    stds: list[np.ndarray],
+    first: int,
+    mirrored_batches: list | None = None,
+    configs: list[str] | None = None,
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before."""
+    """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before.
+
+    The ``mirrored`` configurations are applied to ``mirrored_batches`` (independent of ``batches``, so the same
+    references serve); ``configs`` keeps only the labels listed (and always "baseline", the ratios' reference)."""
     out = {}
     for label, method, raw_options, K in CONFIGS:
-        if SELECTED and label not in SELECTED and label != "baseline":
+        if configs is not None and label not in configs and label != "baseline":
             continue
         options = dict(options_of(env_id, raw_options))
+        source = mirrored_batches if options.get("mirrored") else batches
+        if source is None:
+            continue
+        # algorithm options, not the estimator's: the memory's sensor features and decay
         features = options.pop("sensor_features", "linear")
         decay = options.pop("sensor_memory_decay", 1.0)
-        expanded = [(psi, rewards, expand_sensors(sensors, features)) for psi, rewards, sensors in batches]
+        expanded, source = ([(p, r, expand_sensors(x, features)) for p, r, x in b] for b in (batches, source))
         sq, cos = [], []
         for b in range(first, len(batches)):
             memory = SensorMemory(K, decay)
             for j in range(max(0, b - K), b):
                 memory.add(*expanded[j], std=stds[j])
-            psi, rewards, sensors = expanded[b]
+            psi, rewards, sensors = source[b]
             std = stds[b]
             opts = options_with_memory(memory, method, options)
             uses_sensors = method in SENSOR_METHODS or opts.get("sensor_prior_mean") is not None
@@ -132,7 +156,9 @@ def errors_of(
     return out
 
 
-def fixed_policy(env_id: str, policy: str, n_batches: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def fixed_policy(
+    env_id: str, policy: str, n_batches: int, seed: int, configs: list[str] | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     s = task_settings(env_id)
     theta = s["theta"]
     if policy == "partly learned":
@@ -146,14 +172,75 @@ def fixed_policy(env_id: str, policy: str, n_batches: int, seed: int) -> dict[st
             total_cov = gym.make(env_id).unwrapped.total_cov(np.diag(s["std"] ** 2))
         theta = partly_learned_policy(family, theta, total_cov)
     batches = collect_batches(env_id, {}, theta, s["std"], s["n"], K_MAX + n_batches, s["resample"], seed)
+    mirrored = None
+    if any(o.get("mirrored") and (configs is None or label in configs) for label, _, o, _ in CONFIGS):
+        even = s["n"] - s["n"] % 2
+        # only the evaluated batches: no memory row is mirrored
+        mirrored = [None] * K_MAX + collect_batches(
+            env_id, {}, theta, s["std"], even, n_batches, s["resample"], seed + 1, True
+        )
     if env_id.startswith("Cannon"):
         references = np.tile(exact_reference(env_id, theta, s["std"]), (len(batches), 1))
     else:
         references = np.array([pooled_reference(batches, j, s["std"]) for j in range(len(batches))])
-    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX)
+    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX, mirrored, configs)
 
 
-def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+# (label, estimator, options); every "reuse" row sees the REUSE_K batches drawn along a path of steps towards theta
+REUSE_K = 3
+REUSE_CONFIGS: list[tuple[str, str, dict[str, Any], bool]] = [
+    ("baseline", "baseline", {}, False),
+    ("baseline reuse 3", "baseline", {}, True),
+    ("baseline cross_fit reuse 3", "baseline", {"cross_fit": True}, True),
+    ("rsm ridge=loo", "rsm", {"ridge": "loo"}, False),
+    ("rsm ridge=loo reuse 3", "rsm", {"ridge": "loo"}, True),
+    ("rsm cross_fit ridge=loo reuse 3", "rsm", {"ridge": "loo", "cross_fit": True}, True),
+    ("rsm quadratic ridge=loo reuse 3", "rsm", {"ridge": "loo", "quadratic": "diag"}, True),
+]
+
+
+def reuse_study(env_id: str, step: float, n_batches: int, seed: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Importance-sampled reuse (``reuse=3``) when the earlier steps were ``step`` exploration stds long.
+
+    Before each evaluated batch at the initial policy theta, REUSE_K batches are drawn at theta - k step sigma u
+    (k = 1 .. K, u a fixed random unit direction in std units): the trials the last K steps of a run that moved
+    straight towards theta would leave. Step 0 is reuse at the same policy (weights 1)."""
+    from sb3_rsm.common.reuse import TrialReuse
+
+    s = task_settings(env_id)
+    theta, std = s["theta"], s["std"]
+    direction = np.random.default_rng(seed).standard_normal(theta.size)
+    direction /= np.linalg.norm(direction)
+    batches = collect_batches(env_id, {}, theta, std, s["n"], n_batches, s["resample"], seed)
+    if env_id.startswith("Cannon"):
+        references = np.tile(exact_reference(env_id, theta, std), (n_batches, 1))
+    else:
+        references = np.array([pooled_reference(batches, j, std) for j in range(n_batches)])
+    old = {
+        k: collect_batches(env_id, {}, theta - k * step * std * direction, std, s["n"], n_batches, s["resample"], seed + k)
+        for k in range(1, REUSE_K + 1)
+    }
+    out: dict[str, tuple[list, list]] = {label: ([], []) for label, *_ in REUSE_CONFIGS}
+    ess = []
+    for b, (psi, rewards, _) in enumerate(batches):
+        memory = TrialReuse(REUSE_K)
+        for k in range(REUSE_K, 0, -1):
+            memory.add(*old[k][b], theta=theta - k * step * std * direction, std=std)
+        reused = memory.trials(theta, std, psi.shape[1])
+        ess.append(memory.effective_size)
+        for label, method, options, with_reuse in REUSE_CONFIGS:
+            extra = {"reuse_trials": reused} if with_reuse else {}
+            g = estimate(method, psi, rewards, np.diag(std**-2), **options, **extra)
+            z, z_ref = std * g, std * references[b]
+            out[label][0].append(float(np.sum((z - z_ref) ** 2)))
+            out[label][1].append(float(z @ z_ref / max(np.linalg.norm(z) * np.linalg.norm(z_ref), 1e-300)))
+    print(f"\n{env_id}, steps of {step} stds: reused {REUSE_K * s['n']} trials, mean ESS {np.mean(ess):.1f}")
+    return {label: (np.array(sq), np.array(cos)) for label, (sq, cos) in out.items()}
+
+
+def along_runs(
+    env_id: str, n_runs: int, seed: int, configs: list[str] | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Batches of learning runs; the reference at each step's policy from fresh batches there."""
     from sb3_rsm.zoo import model_from_config
 
@@ -178,7 +265,7 @@ def along_runs(env_id: str, n_runs: int, seed: int) -> dict[str, tuple[np.ndarra
             else:
                 extra = collect_batches(env_id, {}, theta, s["std"], s["n"], REF_BATCHES, s["resample"], seed + 7919 * k)
                 references.append(pooled_reference(extra, -1, s["std"]))
-        result = errors_of(env_id, batches, np.array(references), [s["std"]] * len(batches), 1)
+        result = errors_of(env_id, batches, np.array(references), [s["std"]] * len(batches), 1, configs=configs)
         for label, (sq, cos) in result.items():
             merged.setdefault(label, []).append((sq, cos))
     return {
@@ -210,17 +297,26 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1000)
     parser.add_argument("--along-runs", type=int, default=0, metavar="RUNS", help="also measure along RUNS learning runs")
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"])
-    parser.add_argument("--configs", nargs="+", default=[], help="labels of CONFIGS to run (default: all)")
+    parser.add_argument("--configs", nargs="+", default=None, metavar="LABEL", help="only these rows (and baseline)")
+    parser.add_argument(
+        "--reuse-steps", nargs="+", type=float, default=None, metavar="STDS", help="only the reuse study, at these steps"
+    )
     args = parser.parse_args()
-    SELECTED[:] = args.configs
+    if args.reuse_steps is not None:
+        for env_id in args.tasks:
+            for step in args.reuse_steps:
+                start = time.perf_counter()
+                result = reuse_study(env_id, step, args.batches, args.seed)
+                report(f"{env_id}, reuse after steps of {step} stds, {time.perf_counter() - start:.0f} s", result, args.seed)
+        return
     for env_id in args.tasks:
         for policy in args.policies:
             start = time.perf_counter()
-            result = fixed_policy(env_id, policy, args.batches, args.seed)
+            result = fixed_policy(env_id, policy, args.batches, args.seed, args.configs)
             report(f"{env_id}, {policy} policy, {time.perf_counter() - start:.0f} s", result, args.seed)
         if args.along_runs:
             start = time.perf_counter()
-            result = along_runs(env_id, args.along_runs, args.seed)
+            result = along_runs(env_id, args.along_runs, args.seed, args.configs)
             report(f"{env_id}, along {args.along_runs} learning runs, {time.perf_counter() - start:.0f} s", result, args.seed)
 
 

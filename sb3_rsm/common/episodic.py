@@ -23,11 +23,13 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
+from sb3_rsm.common.exploration import TrialDraws
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
+from sb3_rsm.common.reuse import TrialReuse
 from sb3_rsm.common.sensor_features import expand_sensors, feature_dim
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
-from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
+from sb3_rsm.estimators import NATURAL_METHODS, REUSE_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
 from sb3_rsm.estimators._batch import parse_options
 
 SelfEpisodic = TypeVar("SelfEpisodic", bound="EpisodicPolicyGradient")
@@ -57,6 +59,20 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     :param sensor_ridge: lambda, the prior on the sensor coefficients (a number or ``"loo"``)
     :param sensor_penalty: lambda_S, the penalty on sensor directions correlated with the eligibilities
     :param gamma: discount of ``gpomdp``
+    :param mirrored: run every exploration perturbation with both signs (antithetic pairs theta + eps, theta - eps,
+        every decision's draw mirrored with ``resample="step"``); ``n_trials`` must be even. The estimators treat
+        a pair as the independent unit; a constant baseline cancels within a pair (``docs/estimators.md``,
+        Extensions). False (the default) is the thesis
+    :param cross_fit: fit the baseline / response surface of trial i on the other trials (pairs) of the batch,
+        which removes the O(1/n) bias of the in-batch baselines (``mean_baseline``, ``baseline``, ``rsm``,
+        ``rsm_sensor``)
+    :param quadratic: ``"diag"`` adds the squared eligibilities to the response surface of ``rsm``, ``rsm_sensor``
+        and ``natural_rsm`` (thesis section 4.2.2); None (the default) is the linear surface
+    :param reuse: K > 0 lets the trials of the previous K updates join the fit of the baseline / response surface
+        (``baseline``, ``rsm``, ``rsm_sensor``), weighted by the likelihood ratio of the current exploration to the
+        one that drew them, truncated and self-normalised (:mod:`sb3_rsm.common.reuse`, thesis section 6.2; the
+        effective sample size is logged as ``train/reuse_ess``). The gradient's own term stays on the current batch;
+        with ``cross_fit=True`` the estimate is unbiased. 0 (the default) is the thesis
     :param sensor_memory: K > 0 fits the sensor coefficients on the trials of the previous K updates
         (:mod:`sb3_rsm.common.sensor_memory`): the sensor estimators use them as their prior (mean and
         information), every other estimator is applied to the score corrected by them, f - S h. 0 (the
@@ -103,6 +119,10 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         sensor_ridge: float | str = 0.0,
         sensor_penalty: float = 0.0,
         gamma: float = 1.0,
+        mirrored: bool = False,
+        cross_fit: bool = False,
+        quadratic: str | None = None,
+        reuse: int = 0,
         sensor_memory: int = 0,
         sensor_memory_decay: float = 1.0,
         sensor_features: str = "linear",
@@ -132,8 +152,22 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if np.any(~np.isfinite(np.asarray(exploration_std, dtype=float))) or np.any(np.asarray(exploration_std) <= 0):
             raise ValueError(f"exploration_std must be positive and finite, got {exploration_std!r}")
         self.estimator_options = parse_options(
-            dict(ridge=ridge, sensor_ridge=sensor_ridge, sensor_penalty=sensor_penalty, gamma=gamma)
+            dict(
+                ridge=ridge,
+                sensor_ridge=sensor_ridge,
+                sensor_penalty=sensor_penalty,
+                gamma=gamma,
+                mirrored=mirrored,
+                cross_fit=cross_fit,
+                quadratic=quadratic,
+            )
         )
+        if mirrored and n_trials % 2:
+            raise ValueError(f"n_trials must be even with mirrored=True (the trials come in antithetic pairs), got {n_trials}")
+        self.mirrored = bool(mirrored)
+        self.trial_reuse = TrialReuse(reuse)
+        if reuse and self.estimator not in REUSE_METHODS:
+            raise ValueError(f"reuse={reuse} applies to the estimators {sorted(REUSE_METHODS)}, not {self.estimator!r}")
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         feature_dim(1, sensor_features)  # validates the name
         self.sensor_features = sensor_features
@@ -277,7 +311,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         inv_var = std**-2
         self.trial_buffer.psi_cov = np.diag(inv_var)
         recorders = [TrialRecorder() for _ in range(env.num_envs)]
-        epsilons = self._draw(env.num_envs)
+        draws = TrialDraws(self._draw, self.mirrored)
+        epsilons = np.stack([draws.start(j) for j in range(env.num_envs)])
         for recorder, eps in zip(recorders, epsilons, strict=True):
             recorder.decide(eps * inv_var)
         callback.on_rollout_start()
@@ -295,10 +330,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 _check_finite("reward", rewards[j], self._n_trials_total + self.trial_buffer.size, j)
                 recorders[j].reward(float(rewards[j]))
                 if dones[j]:
-                    self._finish_trial(recorders[j], infos[j], j)
+                    self._finish_trial(recorders[j], infos[j], j, draws)
                     recorders[j] = TrialRecorder()
+                    epsilons[j] = draws.start(j)
+                elif self.resample == "step":
+                    epsilons[j] = draws.next(j)
                 if dones[j] or self.resample == "step":
-                    epsilons[j] = self._draw(1)[0]
                     recorders[j].decide(epsilons[j] * inv_var)
             self._last_obs = new_obs  # type: ignore[assignment]
         self._trial_in_progress = any(r.env_steps > 0 for r in recorders)
@@ -306,7 +343,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         callback.on_rollout_end()
         return True
 
-    def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int) -> None:
+    def _finish_trial(self, recorder: TrialRecorder, info: dict[str, Any], env_index: int, draws: TrialDraws) -> None:
         sensors = np.asarray(info.get("sensors", np.zeros(0)), dtype=np.float64).reshape(-1)
         trial = self._n_trials_total + self.trial_buffer.size
         if "score" in info and len(recorder.rewards) == 1:
@@ -319,8 +356,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 f"trial {trial} (env {env_index}): info['sensors'] has {sensors.size} features, "
                 f"the environment declared sensor_dim={self.sensor_dim}"
             )
-        if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
-            self.trial_buffer.add(recorder, sensors)
+        for done_recorder, done_sensors in draws.finish(env_index, (recorder, sensors)):  # a mirrored pair: both at once
+            if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
+                self.trial_buffer.add(done_recorder, done_sensors)
 
     # --- the update ---------------------------------------------------------------------------
 
@@ -332,10 +370,13 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
         options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
+        if self.trial_reuse.size:
+            options = {**options, "reuse_trials": self.trial_reuse.trials(self.policy.mean, std, psi.shape[1])}
         uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
         stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
         self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
         old_theta = self.policy.mean
+        self.trial_reuse.add(psi, rewards, sensors, old_theta, std)
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
         direction, exploration_factor = self._adapt_step_length(direction, std)
         self._update_learning_rate(self.policy.optimizer)
@@ -411,6 +452,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             self.logger.record(f"train/{name}", strength)
         if self.sensor_memory.size:
             self.logger.record("train/sensor_memory_trials", self.sensor_memory.n_trials)
+        if self.trial_reuse.size and np.isfinite(self.trial_reuse.effective_size):
+            self.logger.record("train/reuse_ess", self.trial_reuse.effective_size)
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
         if self.step_length is not None:
             self.logger.record("train/step_multiplier", self.step_length.multiplier)

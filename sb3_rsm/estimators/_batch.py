@@ -15,7 +15,18 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LOO", "OPTION_DEFAULTS", "Batch", "check_sensor_prior", "make_batch", "parse_options", "strength_is_positive"]
+__all__ = [
+    "LOO",
+    "OPTION_DEFAULTS",
+    "QUADRATIC_FORMS",
+    "Batch",
+    "ReusedTrials",
+    "check_pairs",
+    "check_sensor_prior",
+    "make_batch",
+    "parse_options",
+    "strength_is_positive",
+]
 
 OPTION_DEFAULTS: dict[str, Any] = {
     "ridge": 0.0,
@@ -24,10 +35,16 @@ OPTION_DEFAULTS: dict[str, Any] = {
     "gamma": 1.0,
     "sensor_prior_mean": None,
     "sensor_prior_info": None,
+    "mirrored": False,
+    "cross_fit": False,
+    "quadratic": None,
+    "reuse_trials": None,
 }
 LOO = "loo"  # a prior strength chosen by leave-one-out cross-validation (thesis section 4.3.1)
 _MAY_BE_LOO = frozenset({"ridge", "sensor_ridge"})
 _ARRAY_OPTIONS = frozenset({"sensor_prior_mean", "sensor_prior_info"})
+_FLAG_OPTIONS = frozenset({"mirrored", "cross_fit"})
+QUADRATIC_FORMS = (None, "diag")  # the response surface's second-order terms: none, or the squares of its slopes
 
 
 def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
@@ -43,6 +60,21 @@ def parse_options(options: Mapping[str, object]) -> dict[str, Any]:
     for name, value in options.items():
         if name in _ARRAY_OPTIONS:
             parsed[name] = None if value is None else _as_float_array(name, value, (1, 2), "(d_s,) / (d_s, d_s)")
+            continue
+        if name in _FLAG_OPTIONS:
+            if not isinstance(value, bool | np.bool_):
+                raise ValueError(f"option {name!r} must be True or False, got {value!r}")
+            parsed[name] = bool(value)
+            continue
+        if name == "reuse_trials":
+            if value is not None and not isinstance(value, ReusedTrials):
+                raise ValueError(f"option 'reuse_trials' must be a ReusedTrials or None, got {type(value).__name__}")
+            parsed[name] = value
+            continue
+        if name == "quadratic":
+            if value not in QUADRATIC_FORMS:
+                raise ValueError(f"option 'quadratic' must be one of {QUADRATIC_FORMS}, got {value!r}")
+            parsed[name] = value
             continue
         if name in _MAY_BE_LOO and isinstance(value, str) and value == LOO:
             parsed[name] = LOO
@@ -98,6 +130,21 @@ class Batch:
     rewards: np.ndarray  # (n, T)
     psi_cov: np.ndarray  # (d, d) broadcast, or (n, T, d, d)
     sensors: np.ndarray  # (n, d_s); d_s = 0 when the task has no sensors
+    mirrored: bool = False  # rows 2k, 2k + 1 are an antithetic pair (psi[2k + 1] = -psi[2k]): one independent unit
+
+    @property
+    def unit_size(self) -> int:
+        """Trials per independent unit: 2 for mirrored pairs, else 1."""
+        return 2 if self.mirrored else 1
+
+    def unit_means(self, per_trial: np.ndarray) -> np.ndarray:
+        """(n, ...) per-trial values -> (n / unit_size, ...) means per independent unit (their mean is the same)."""
+        return per_trial.reshape(-1, self.unit_size, *per_trial.shape[1:]).mean(axis=1)
+
+    def grouped(self, rows: np.ndarray) -> np.ndarray:
+        """(n, T, ...) -> (n / unit_size, unit_size T, ...): a pair's decisions become the rows of one unit, so that
+        leave-one-out leaves out the whole pair (the two share their exploration)."""
+        return rows.reshape(-1, self.unit_size * rows.shape[1], *rows.shape[2:])
 
     @property
     def n(self) -> int:
@@ -139,8 +186,41 @@ class Batch:
         return flat.T @ flat / self.n
 
 
-def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None) -> Batch:
-    """Validate shapes and values and return a :class:`Batch` of float64 copies."""
+@dataclass(frozen=True)
+class ReusedTrials:
+    """Trials of earlier steps for the nuisance fits (baseline, response surface) of the current one (thesis 6.2).
+
+    :param psi: (m, T, d) eligibilities of their actions at the *current* policy, Sigma_e^-1 (a - theta)
+    :param rewards: (m, T)
+    :param sensors: (m, d_s)
+    :param weights: (m,) importance weights of the current exploration against the one that drew them
+        (self-normalised and truncated by the caller; a trial counts as ``weights[i]`` current trials)
+    """
+
+    psi: np.ndarray
+    rewards: np.ndarray
+    sensors: np.ndarray
+    weights: np.ndarray
+
+    def check(self, batch: Batch) -> None:
+        m = self.psi.shape[0]
+        d_s = self.sensors.shape[1] if batch.d_s == 0 else batch.d_s  # a batch without sensors ignores theirs
+        shapes = (self.psi.shape, self.rewards.shape, self.sensors.shape, self.weights.shape)
+        if shapes != ((m, batch.T, batch.d), (m, batch.T), (m, d_s), (m,)):
+            raise ValueError(
+                f"reuse_trials: shapes {shapes} do not match the batch's (m, T={batch.T}, d={batch.d}), (m, T), "
+                f"(m, d_s={batch.d_s}), (m,)"
+            )
+        if m % batch.unit_size:
+            raise ValueError(f"reuse_trials: mirrored batches reuse whole pairs, got m={m} trials")
+        if not all(np.isfinite(a).all() for a in (self.psi, self.rewards, self.sensors, self.weights)):
+            raise ValueError("reuse_trials: non-finite values")
+        if np.any(self.weights < 0):
+            raise ValueError("reuse_trials: weights must be >= 0")
+
+
+def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | None, mirrored: bool = False) -> Batch:
+    """Validate shapes and values and return a :class:`Batch` of float64 copies (``mirrored``: see :func:`check_pairs`)."""
     psi_arr = _as_float_array("psi", psi, (3,), "(n, T, d)")
     n, T, d = psi_arr.shape
     if min(n, T, d) < 1:
@@ -161,4 +241,25 @@ def make_batch(psi: object, rewards: object, psi_cov: object, sensors: object | 
         sensors_arr = _as_float_array("sensors", sensors, (2,), "(n, d_s)")
         if sensors_arr.shape[0] != n:
             raise ValueError(f"sensors must have shape (n, d_s) with n = {n} rows to match psi, got {sensors_arr.shape}")
-    return Batch(psi_arr, rewards_arr, cov_arr, sensors_arr)
+    if mirrored:
+        check_pairs(psi_arr)
+    return Batch(psi_arr, rewards_arr, cov_arr, sensors_arr, mirrored)
+
+
+def check_pairs(psi: np.ndarray) -> None:
+    """Mirrored rows: n even and psi[2k + 1, t] = -psi[2k, t] at every decision both trials of the pair took (a
+    decision of all zeros is the padding of a trial shorter than the batch's longest)."""
+    n = psi.shape[0]
+    if n % 2:
+        raise ValueError(f"psi: mirrored=True needs an even number of trials (antithetic pairs in rows 2k, 2k+1), got n={n}")
+    plus, minus = psi[0::2], psi[1::2]
+    scale = max(float(np.abs(psi).max()), 1e-300)
+    antithetic = np.all(np.abs(plus + minus) <= 1e-9 * scale, axis=2)
+    padding = np.all(plus == 0, axis=2) | np.all(minus == 0, axis=2)
+    bad = np.argwhere(~(antithetic | padding))
+    if bad.size:
+        k, t = (int(v) for v in bad[0])
+        raise ValueError(
+            f"psi: mirrored=True but rows {2 * k} and {2 * k + 1} are not an antithetic pair at decision {t} "
+            "(psi[2k + 1, t] must be -psi[2k, t])"
+        )
