@@ -132,7 +132,11 @@ def errors_of(
         # algorithm options, not the estimator's: the memory's sensor features and decay
         features = options.pop("sensor_features", "linear")
         decay = options.pop("sensor_memory_decay", 1.0)
-        expanded, source = ([(p, r, expand_sensors(x, features)) for p, r, x in b] for b in (batches, source))
+
+        def expand(b: tuple | None, features: str = features) -> tuple | None:  # None: a slot that is not evaluated
+            return None if b is None else (b[0], b[1], expand_sensors(b[2], features))
+
+        expanded, source = [expand(b) for b in batches], [expand(b) for b in source]
         sq, cos = [], []
         for b in range(first, len(batches)):
             memory = SensorMemory(K, decay)
