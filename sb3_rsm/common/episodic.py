@@ -26,7 +26,7 @@ from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surp
 from sb3_rsm.common.exploration import TrialDraws
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
 from sb3_rsm.common.reuse import TrialReuse
-from sb3_rsm.common.sensor_features import expand_sensors, feature_dim
+from sb3_rsm.common.sensor_features import check_sensor_features, expand_sensors, feature_dim
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
 from sb3_rsm.estimators import NATURAL_METHODS, REUSE_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
@@ -169,7 +169,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if reuse and self.estimator not in REUSE_METHODS:
             raise ValueError(f"reuse={reuse} applies to the estimators {sorted(REUSE_METHODS)}, not {self.estimator!r}")
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
-        feature_dim(1, sensor_features)  # validates the name
+        check_sensor_features(sensor_features)
         self.sensor_features = sensor_features
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std

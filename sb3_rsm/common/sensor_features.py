@@ -18,25 +18,26 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SENSOR_FEATURES", "expand_sensors", "feature_dim"]
+__all__ = ["SENSOR_FEATURES", "check_sensor_features", "expand_sensors", "feature_dim"]
 
 SENSOR_FEATURES: tuple[str, ...] = ("linear", "quadratic")
 
 
-def _check(features: str) -> None:
+def check_sensor_features(features: str) -> None:
+    """Raise a ValueError naming the choices unless ``features`` is one of :data:`SENSOR_FEATURES`."""
     if features not in SENSOR_FEATURES:
         raise ValueError(f"sensor_features must be one of {SENSOR_FEATURES}, got {features!r}")
 
 
 def feature_dim(sensor_dim: int, features: str) -> int:
     """How many features ``sensor_dim`` encoded sensors become."""
-    _check(features)
+    check_sensor_features(features)
     return sensor_dim if features == "linear" else sensor_dim * (sensor_dim + 3) // 2
 
 
 def expand_sensors(sensors: np.ndarray, features: str) -> np.ndarray:
     """(n, d_s) sensors -> their features: unchanged, or followed by every product s_i s_j with i <= j."""
-    _check(features)
+    check_sensor_features(features)
     if features == "linear":
         return sensors
     i, j = np.triu_indices(sensors.shape[-1])
