@@ -616,6 +616,12 @@ def final_mean(g: dict) -> float:
     return float(finals.mean()) if finals.size else -math.inf
 
 
+def start_and_target(task_groups: dict[str, dict]) -> tuple[float, float]:
+    """A task's mean initial score and its target: the start plus 90 % of the best mean final score's gain."""
+    start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
+    return start, start + 0.9 * (max(final_mean(g) for g in task_groups.values()) - start)
+
+
 def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
     """task -> label -> {method, trials, curves (seeds x grid), thesis, errors, seconds (wall time per run)}."""
     out: dict[str, dict[str, dict]] = {}
@@ -673,9 +679,7 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     trials = np.array(first["trials"])
     n_budget = int(trials[-1])
     cols = [int(np.argmin(np.abs(trials - f * n_budget))) for f in FRACTIONS]
-    start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in groups.values()])))
-    best_final = max(final_mean(groups[label]) for _, label in rows)
-    target = start + 0.9 * (best_final - start)
+    start, target = start_and_target(groups)
     thesis = all(np.isfinite(groups[label]["thesis"][:, -1]).all() for _, label in rows)
     lines = [
         f"### {task} (budget {n_budget} trials; start {start:.4g})",
@@ -760,9 +764,8 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]], methods:
                     best[column] = (final_mean(g), label)
         first = next(iter(task_groups.values()))
         trials = np.array(first["trials"])
-        start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
         top = max(best.values())
-        target = start + 0.9 * (top[0] - start)
+        _, target = start_and_target(task_groups)
         cells = []
         for column, _ in SUMMARY_COLUMNS:
             if column not in best:
@@ -818,8 +821,7 @@ def speed_table(tasks: list[str], groups: dict[str, dict[str, dict]]) -> str:
     for task in (t for t in tasks if t in groups):
         task_groups = groups[task]
         trials = np.array(next(iter(task_groups.values()))["trials"])
-        start = float(np.nanmean(np.concatenate([g["curves"][:, 0] for g in task_groups.values()])))
-        target = start + 0.9 * (max(final_mean(g) for g in task_groups.values()) - start)
+        _, target = start_and_target(task_groups)
         fastest: dict[str, tuple[float, float, float]] = {}
         for g in task_groups.values():
             interval = median_interval(trials_to_target(g["curves"], trials, target))
