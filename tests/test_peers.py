@@ -90,9 +90,9 @@ SUBSETS = [list(c) for k in range(1, len(METHODS) + 1) for c in itertools.combin
 @pytest.mark.parametrize("methods", SUBSETS, ids="-".join)
 def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods):
     """Issue #17: the report (summary, task tables, plots) works for every non-empty ``--methods``; a column not run
-    is ``n/a`` and every other column has a score. Cannon1's fast entries all equal the thesis's (no ``fast:`` rows).
+    is ``n/a`` and every other column has a score. Quadruped0's fast entries all equal the thesis's (no ``fast:`` rows).
     The plots are drawn for the single methods and all six (drawing is most of the time), else only touched."""
-    tasks = ["Cannon0-v0", "Cannon1-v0"]
+    tasks = ["Cannon0-v0", "Quadruped0-v0"]
     if 1 < len(methods) < len(METHODS):
         monkeypatch.setattr(peers, "plot_task", lambda task, groups, path: path.write_bytes(b"-"))
     (tmp_path / "peers_raw.json").write_text(json.dumps(_synthetic_raw(tasks, methods)))
@@ -106,7 +106,7 @@ def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods)
         for method, cell in cells.items():
             if method not in methods:
                 assert cell == "n/a", (method, row)
-            elif method == "fast" and "rsm" in methods and task == "Cannon1-v0":
+            elif method == "fast" and "rsm" in methods and task == "Quadruped0-v0":
                 assert cell == "= thesis", row
             else:
                 assert cell.lstrip("*")[0] in "-0123456789", (method, row)
@@ -114,13 +114,13 @@ def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods)
 
 
 def test_fast_alone_plans_the_entries_it_shares_with_the_thesis():
-    """Without ``rsm``, ``fast`` runs all three algorithms (on Cannon1 its entries all equal the thesis's)."""
-    assert [j.label for j in peers.plan_jobs(["Cannon1-v0"], 1, ["fast"])] == [f"fast:{a}" for a in peers.RSM_ALGOS]
-    assert [j.label for j in peers.plan_jobs(["Cannon1-v0"], 1, ["fast", "rsm"])] == [f"rsm:{a}" for a in peers.RSM_ALGOS]
-    groups = peers.group_runs(_synthetic_raw(["Cannon1-v0"], ["rsm"]))
-    row = peers.summary_table(["Cannon1-v0"], groups, ["rsm"]).splitlines()[2]
+    """Without ``rsm``, ``fast`` runs all three algorithms (on Quadruped0 its entries all equal the thesis's)."""
+    assert [j.label for j in peers.plan_jobs(["Quadruped0-v0"], 1, ["fast"])] == [f"fast:{a}" for a in peers.RSM_ALGOS]
+    assert [j.label for j in peers.plan_jobs(["Quadruped0-v0"], 1, ["fast", "rsm"])] == [f"rsm:{a}" for a in peers.RSM_ALGOS]
+    groups = peers.group_runs(_synthetic_raw(["Quadruped0-v0"], ["rsm"]))
+    row = peers.summary_table(["Quadruped0-v0"], groups, ["rsm"]).splitlines()[2]
     assert row.split("|")[2].strip() == "n/a"  # rsm alone: no fast column, though its entries are the same
-    row = peers.summary_table(["Cannon1-v0"], groups, ["fast", "rsm"]).splitlines()[2]
+    row = peers.summary_table(["Quadruped0-v0"], groups, ["fast", "rsm"]).splitlines()[2]
     assert row.split("|")[2].strip() == "= thesis"
 
 

@@ -81,6 +81,10 @@ def test_config_entries_are_valid(algo, profile):
         assert isinstance(entry.get("policy_kwargs", {}), dict)  # a mapping, not a string to eval
 
 
+# the fast profile's one change of estimator (its note gives the measurement): Dart2's second-order RSM without sensors
+FAST_ESTIMATOR_CHANGES = {("rsm", "Dart2-v0"): "rsm"}
+
+
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("algo", sorted(ALGOS))
 def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
@@ -101,7 +105,10 @@ def test_thesis_entries_follow_the_thesis_protocol(algo, profile):
         sensors = gym.make(env_id).unwrapped.sensor_dim > 0
         estimator = entry.get("estimator", ALGOS[algo].default_estimator)
         assert sensors or "sensor" not in estimator, f"{algo} {env_id}: {estimator} needs sensors"
-        assert estimator == thesis[env_id].get("estimator", ALGOS[algo].default_estimator)
+        expected = thesis[env_id].get("estimator", ALGOS[algo].default_estimator)
+        if profile == "fast":
+            expected = FAST_ESTIMATOR_CHANGES.get((algo, env_id), expected)
+        assert estimator == expected, f"{profile} {algo} {env_id}"
 
 
 def test_thesis_exploration_and_initial_policies():

@@ -8,7 +8,8 @@
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
 # Tuned on seeds 100-109 (quadruped 100-105) by the score of the final policy mean, which is what
-# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings.
+# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings. Notes also
+# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
 
 # Measured (10 seeds, 150 trials): final -0.0017 (median -0.0006, worst -0.0088).
 Cannon0-v0:
@@ -23,15 +24,17 @@ Cannon0-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.5, scale_exploration: true}
 
-# The thesis file's entry: the adaptive rule did worse here (10 seeds: best -6700 against -2425 for this
-# decaying fixed-length step), the actuator noise hides the reversals it watches for.
+# The thesis file's decaying step at half its length, with a sensor memory of the last 10 steps.
+# benchmarks/sensor_memory.py, seeds 100-139: final -2274 +- 310 (median -1898), against -3036 +- 640 for the
+# thesis file's entry (quadratic sensor features would need n_trials >= 6 here).
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
   estimator: natural_sensor
+  sensor_memory: 10
   n_trials: 5
   exploration_std: [0.316, 0.632]
-  learning_rate: lin_8.0
+  learning_rate: lin_4.0
   policy_kwargs:
     initial_mean: [35.0, 90.0]
 

@@ -8,7 +8,8 @@
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
 # Tuned on seeds 100-109 (quadruped 100-105) by the score of the final policy mean, which is what
-# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings.
+# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings. Notes also
+# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
 
 # Measured (10 seeds, 150 trials): final expected miss^2 -0.0047 (median -0.0012, worst -0.019) at the noise-free
 # optimum, against -206 for the thesis file's fixed step of 0.25 stds.
@@ -24,15 +25,20 @@ Cannon0-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.5, scale_exploration: true}
 
-# The thesis file's entry: the adaptive rule did worse here (10 seeds: best -6700 against -2425 for this
-# decaying fixed-length step), the actuator noise hides the reversals it watches for.
+# The thesis file's decaying step at half its length, with a sensor memory of the last 5 steps and quadratic
+# sensor features (the miss is quadratic in the actuator noise near the optimum). benchmarks/sensor_memory.py,
+# seeds 100-139: final -2015 +- 140 (median -1803; optimum -1630), against -3036 +- 640 for natural_pg.yml's entry
+# (the best before) and -2572 +- 430 with memory 10 at the full step; the adaptive rule did worse (actuator noise
+# hides the reversals it watches for).
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
   estimator: baseline
+  sensor_memory: 5
+  sensor_features: quadratic
   n_trials: 5
   exploration_std: [0.316, 0.632]
-  learning_rate: lin_8.0
+  learning_rate: lin_4.0
   policy_kwargs:
     initial_mean: [35.0, 90.0]
 
@@ -91,17 +97,19 @@ Quadruped0-v0:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
 
-# One draw per trial (the same plan in all 10 segments) instead of one per segment. Measured (6 seeds, 400
-# trials): final 4.88 m (worst 4.34), against 4.26 m with a draw per segment (same rule) and 4.12 m with the
-# thesis file's decaying step and a draw per trial.
+# One draw per trial (the same plan in all 10 segments) instead of one per segment, exploration 0.02. Measured
+# (seeds 100-105, 400 trials, benchmarks/sensor_memory.py): final 4.93 +- 0.35 m (worst 4.51), against 4.74 +- 0.62 m
+# with exploration 0.01 and a 20-std step (the same step length), 4.26 m with a draw per segment and 4.12 m with the
+# thesis file's decaying step and a draw per trial. Mirrored pairs (4.52-4.75), a second-order response surface
+# (4.17), 10 trials per step (3.94) and longer or shorter steps did no better.
 Quadruped1-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 20
   resample: trial
-  exploration_std: 0.01
-  learning_rate: 20.0
+  exploration_std: 0.02
+  learning_rate: 10.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
@@ -110,11 +118,14 @@ Quadruped1-v0:
 
 # Measured (6 seeds, 600 trials, 20 evaluation episodes): final 3.52 m (median 3.56, worst 3.21), against 3.43 m
 # with exploration 0.02 and 2.7 m with the thesis's 0.01 (same rule): a wider exploration lifts the gradient above
-# the actuator noise.
+# the actuator noise. Mirrored pairs (15 perturbations, each run with both signs): seeds 100-111 final 3.60 m against
+# 3.50 m unmirrored (no significant difference; a second-order response surface 3.51, sensor memory with quadratic
+# foot-force features 3.21, exploration 0.04 3.37 on seeds 100-105).
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
   estimator: baseline
+  mirrored: true
   n_trials: 30
   exploration_std: 0.03
   learning_rate: 10.0
@@ -125,11 +136,14 @@ Quadruped2-v0:
   step_rule_kwargs: {target: 0.2}
 
 # One draw per trial, exploration 0.03. Measured (6 seeds, 400 trials): final 3.36 m (worst 2.75), against
-# 2.54 m with a draw per segment and exploration 0.02.
+# 2.54 m with a draw per segment and exploration 0.02. Mirrored pairs: seeds 100-111 final 3.48 m against 3.23 m
+# unmirrored (no significant difference; a second-order response surface 3.21, sensor memory with quadratic foot-force
+# features 2.83 on seeds 100-105).
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: baseline
+  mirrored: true
   n_trials: 20
   resample: trial
   exploration_std: 0.03

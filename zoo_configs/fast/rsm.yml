@@ -1,14 +1,15 @@
 # rl-zoo3 hyperparameters of RSM (sb3_rsm.RSM), "fast" profile: the fewest trials for a good policy.
 #   python -m sb3_rsm.zoo train --algo rsm --env Dart0-v0 --conf-file zoo_configs/fast/rsm.yml
 #
-# Same tasks, estimators, trials per step and budgets as the thesis-protocol file ../rsm.yml; what
+# Same tasks, estimators (but Dart2, noted), trials per step and budgets as the thesis-protocol file ../rsm.yml; what
 # changes is the step rule (and, where a note says so, the exploration std or one draw per trial instead of
 # one per segment): step_rule "adaptive" (sb3_rsm.common.step_rules.StepLengthAdaptation) starts
 # at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
 # Tuned on seeds 100-109 (quadruped 100-105) by the score of the final policy mean, which is what
-# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings.
+# benchmarks/peers.py reports on seeds 0-4. Entries without a note keep the thesis file's settings. Notes also
+# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
 
 # Measured (10 seeds, 150 trials): final -0.0025 (median -0.0008, worst -0.010).
 Cannon0-v0:
@@ -23,15 +24,20 @@ Cannon0-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.5, scale_exploration: true}
 
-# The thesis file's entry: the adaptive rule did worse here (10 seeds: best -6700 against -2425 for this
-# decaying fixed-length step), the actuator noise hides the reversals it watches for.
+# The thesis file's decaying step at half its length, with a sensor memory of the last 10 steps, quadratic sensor
+# features and both prior strengths by leave-one-out. benchmarks/sensor_memory.py, seeds 100-139: final
+# -2170 +- 240 (median -1891), against -3036 +- 640 for the thesis file's entry.
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
   estimator: rsm_sensor
+  ridge: loo
+  sensor_ridge: loo
+  sensor_memory: 10
+  sensor_features: quadratic
   n_trials: 5
   exploration_std: [0.316, 0.632]
-  learning_rate: lin_8.0
+  learning_rate: lin_4.0
   policy_kwargs:
     initial_mean: [35.0, 90.0]
 
@@ -63,16 +69,16 @@ Dart1-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.0}
 
-# With the sensor memory of the last 10 steps and both prior strengths by leave-one-out (benchmarks/sensor_memory.py,
-# seeds 100-109): AUC -0.063 +- 0.008 against -0.078 +- 0.008 for REINFORCE's baseline (better, p < 0.05);
-# final -0.0253 +- 0.0066 against -0.0300 +- 0.0035 (no significant difference).
+# A second-order response surface (squared eligibilities, ridge by leave-one-out) and no sensors.
+# benchmarks/sensor_memory.py, seeds 100-119: final -0.0235 +- 0.0033 (AUC -0.064 +- 0.004), against -0.0269 +- 0.0046
+# for natural_pg.yml's entry and -0.0275 +- 0.0066 for rsm_sensor with the memory of 10 steps plus the same surface;
+# on seeds 100-109 REINFORCE's baseline gave -0.0300 +- 0.0035 (worse, p < 0.05).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
-  estimator: rsm_sensor
+  estimator: rsm
+  quadratic: diag
   ridge: loo
-  sensor_ridge: loo
-  sensor_memory: 10
   n_trials: 12
   exploration_std: 0.02
   learning_rate: 2.0
