@@ -7,9 +7,10 @@
 # at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
-# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final policy mean,
-# which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis file's settings. Notes also
-# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
+# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final
+# policy mean, which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis
+# file's settings. Notes also name the options beyond the thesis an entry uses (sensor_memory, sensor_features,
+# quadratic, mirrored; all off by default).
 
 # Measured (10 seeds, 150 trials): final -0.0017 (median -0.0006, worst -0.0088).
 Cannon0-v0:

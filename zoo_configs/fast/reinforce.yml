@@ -7,9 +7,10 @@
 # at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
-# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final policy mean,
-# which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis file's settings. Notes also
-# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
+# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final
+# policy mean, which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis
+# file's settings. Notes also name the options beyond the thesis an entry uses (sensor_memory, sensor_features,
+# quadratic, mirrored; all off by default).
 
 # Measured (10 seeds, 150 trials): final expected miss^2 -0.0047 (median -0.0012, worst -0.019) at the noise-free
 # optimum, against -206 for the thesis file's fixed step of 0.25 stds.
@@ -121,6 +122,7 @@ Quadruped1-v0:
 # the actuator noise. Mirrored pairs (15 perturbations, each run with both signs): seeds 100-111 final 3.60 m against
 # 3.50 m unmirrored (no significant difference; a second-order response surface 3.51, sensor memory with quadratic
 # foot-force features 3.21, exploration 0.04 3.37 on seeds 100-105).
+# On peers.py's seeds 0-4 it did not carry over: 3.29 +- 0.51 m against 3.51 +- 0.33 m unmirrored.
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy

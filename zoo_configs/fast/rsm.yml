@@ -7,9 +7,10 @@
 # at learning_rate exploration stds and lengthens the step while successive steps agree, shortens it while
 # they reverse. With scale_exploration the exploration std follows the step length (as CMA-ES's sigma), so
 # a noise-free task converges to its noise-free optimum; on the noisy tasks the exploration stays fixed.
-# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final policy mean,
-# which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis file's settings. Notes also
-# name the options beyond the thesis an entry uses (sensor_memory, sensor_features, quadratic, mirrored; off by default).
+# Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final
+# policy mean, which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis
+# file's settings. Notes also name the options beyond the thesis an entry uses (sensor_memory, sensor_features,
+# quadratic, mirrored; all off by default).
 
 # Measured (10 seeds, 150 trials): final -0.0025 (median -0.0008, worst -0.010).
 Cannon0-v0:
@@ -73,6 +74,7 @@ Dart1-v0:
 # benchmarks/sensor_memory.py, seeds 100-119: final -0.0235 +- 0.0033 (AUC -0.064 +- 0.004), against -0.0269 +- 0.0046
 # for natural_pg.yml's entry and -0.0275 +- 0.0066 for rsm_sensor with the memory of 10 steps plus the same surface;
 # on seeds 100-109 REINFORCE's baseline gave -0.0300 +- 0.0035 (worse, p < 0.05).
+# On peers.py's seeds it did not carry over: -0.036 +- 0.021 on seeds 0-9 (one run at -0.116), -0.031 on 0-19.
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
