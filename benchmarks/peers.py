@@ -12,6 +12,10 @@ noise-free tasks one episode; on noisy tasks (Dart1/2, Quadruped2/3) the mean of
 10_000..10_019; on Swimmer-v5 (random initial state) 5 episodes with seeds 10_000..10_004. The current policy
 mean is snapshotted after every update of every method and evaluated on a common grid of trial counts (21
 points, 0..budget): the point at t trials is the latest mean whose update used <= t trials.
+With ``--final-episodes N`` the final policy mean of every run on those tasks is also scored on N episodes with
+seeds 20_000.. (disjoint from the curve's), and the tables rank by that. On Quadruped2 near a good gait one
+episode's distance has a standard deviation of about 1.1 m, so the 20-episode score of one policy is off by about
+0.22 m (measured against 400 episodes): as much as the spread between seeds, which hides the methods' differences.
 
 Parameterisation. On the open-loop tasks every method searches the same vector, the action plan theta, in units
 of the task's exploration standard deviation s (the zoo config's ``exploration_std``): the peers act in
@@ -94,6 +98,7 @@ NOISY = {"Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"}
 RSM_ALGOS = ("reinforce", "rsm", "natural_pg")
 N_GRID = 20  # grid intervals: 21 evaluation points
 EVAL_SEED = 10_000
+FINAL_SEED = 20_000  # --final-episodes: the final policy mean's episodes, disjoint from the curve's
 FRACTIONS = (0.25, 0.5, 1.0)
 
 # peers' hyperparameter grids (open-loop tasks: in units of the task's exploration std)
@@ -185,10 +190,13 @@ class Evaluator:
         self.env = gym.make(env_id)
         self.n_episodes = SWIMMER_EVAL_EPISODES if self.linear else (20 if env_id in NOISY else 1)
 
-    def __call__(self, theta: np.ndarray) -> float:
+    def __call__(self, theta: np.ndarray, n_episodes: int | None = None, first_seed: int = EVAL_SEED) -> float:
+        """The score of ``theta``: exact on the cannon, else the mean of ``n_episodes`` (default the task's)
+        episodes seeded ``first_seed, first_seed + 1, ...``."""
         if self.exact is not None:
             return self.exact(theta)
-        return float(np.mean([episode_return(self.env, theta, self.linear, EVAL_SEED + i) for i in range(self.n_episodes)]))
+        n = self.n_episodes if n_episodes is None else n_episodes
+        return float(np.mean([episode_return(self.env, theta, self.linear, first_seed + i) for i in range(n)]))
 
 
 def episode_return(env: Any, theta: np.ndarray, linear: bool, seed: int | None = None) -> float:
@@ -241,6 +249,7 @@ class Job:
     config: dict[str, Any] = field(default_factory=dict)
     seed: int = 0
     budget: int | None = None  # override (tests)
+    final_episodes: int = 0  # > 0: score the final policy mean on this many fresh episodes (noisy tasks)
 
     @property
     def label(self) -> str:
@@ -555,6 +564,11 @@ def run_job(job: Job) -> dict[str, Any]:
             cache[i] = evaluate(snaps[i][1])
         curve.append(cache[i])
         thesis.append(evaluate.thesis(snaps[i][1]) if evaluate.thesis else math.nan)
+    final, final_theta, final_episodes = curve[-1], None, 0
+    if snaps and math.isfinite(final):
+        final_theta = np.asarray(snaps[-1][1], dtype=np.float64).tolist()
+        if job.final_episodes and evaluate.exact is None:
+            final, final_episodes = evaluate(snaps[-1][1], job.final_episodes, FINAL_SEED), job.final_episodes
     return dict(
         task=job.task,
         method=job.method,
@@ -564,6 +578,9 @@ def run_job(job: Job) -> dict[str, Any]:
         trials=grid.tolist(),
         score=curve,
         score_thesis=thesis,
+        final=final,
+        final_episodes=final_episodes,
+        final_theta=final_theta,
         trials_used=int(snaps[-1][0]) if snaps else 0,
         seconds=time.perf_counter() - start,
         error=error,
@@ -573,8 +590,9 @@ def run_job(job: Job) -> dict[str, Any]:
 # ---------------------------------------------------------------------------------------------------------------------
 # Planning, aggregation, report
 # ---------------------------------------------------------------------------------------------------------------------
-def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "full") -> list[Job]:
-    """Every (task, method, grid point, seed); ``grid="first"`` keeps only each peer's first grid point."""
+def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "full", final_episodes: int = 0) -> list[Job]:
+    """Every (task, method, grid point, seed); ``grid="first"`` keeps only each peer's first grid point;
+    ``final_episodes`` applies to the tasks whose score is an average over episodes (the noisy ones, Swimmer)."""
     cut = (lambda g: g[:1]) if grid == "first" else (lambda g: g)
     jobs = []
     for task in tasks:
@@ -596,7 +614,8 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
             specs += [("ppo", c) for c in cut(PPO_GRID)]
         if "bo" in methods and not swimmer:
             specs += [("bo", c) for c in cut(bo_grid(task))]
-        jobs += [Job(task, m, c, s) for m, c in specs for s in range(seeds)]
+        n_final = final_episodes if task in NOISY or swimmer else 0
+        jobs += [Job(task, m, c, s, final_episodes=n_final) for m, c in specs for s in range(seeds)]
     # slow ones first so the pool's tail is short
     return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
 
@@ -611,8 +630,7 @@ def ci95(x: np.ndarray) -> tuple[float, float]:
 
 def final_mean(g: dict) -> float:
     """Mean final score over seeds, for ranking: ``-inf`` when no seed has one (a failed configuration never wins)."""
-    finals = g["curves"][:, -1] if g["curves"].size else np.zeros(0)
-    finals = finals[np.isfinite(finals)]
+    finals = g["finals"][np.isfinite(g["finals"])]
     return float(finals.mean()) if finals.size else -math.inf
 
 
@@ -623,12 +641,17 @@ def start_and_target(task_groups: dict[str, dict]) -> tuple[float, float]:
 
 
 def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
-    """task -> label -> {method, trials, curves (seeds x grid), thesis, errors, seconds (wall time per run)}."""
+    """task -> label -> {method, trials, curves (seeds x grid), finals (per seed), final_episodes, thesis, errors,
+    seconds (wall time per run)}. ``finals`` is the curve's last point unless the run scored its final policy mean
+    on ``final_episodes`` fresh episodes (``--final-episodes``; raw files from before it lack the key)."""
     out: dict[str, dict[str, dict]] = {}
     for r in results:
-        empty = dict(method=r["method"], trials=r["trials"], curves=[], thesis=[], errors=[], seconds=[])
+        empty = dict(method=r["method"], trials=r["trials"], curves=[], finals=[], thesis=[], errors=[], seconds=[])
+        empty["final_episodes"] = 0
         g = out.setdefault(r["task"], {}).setdefault(r["label"], empty)
         g["curves"].append(r["score"])
+        g["finals"].append(r.get("final", r["score"][-1]))
+        g["final_episodes"] = max(g["final_episodes"], r.get("final_episodes", 0))
         g["seconds"].append(r.get("seconds", math.nan))
         g["thesis"].append(r.get("score_thesis", [math.nan] * len(r["score"])))
         if r["error"]:
@@ -636,6 +659,7 @@ def group_runs(results: list[dict]) -> dict[str, dict[str, dict]]:
     for task in out.values():
         for g in task.values():
             g["curves"] = np.array(g["curves"], dtype=np.float64)
+            g["finals"] = np.array(g["finals"], dtype=np.float64)
             g["thesis"] = np.array(g["thesis"], dtype=np.float64)
     return out
 
@@ -681,20 +705,24 @@ def task_table(task: str, groups: dict[str, dict]) -> str:
     cols = [int(np.argmin(np.abs(trials - f * n_budget))) for f in FRACTIONS]
     start, target = start_and_target(groups)
     thesis = all(np.isfinite(groups[label]["thesis"][:, -1]).all() for _, label in rows)
+    n_final = max(groups[label]["final_episodes"] for _, label in rows)
     lines = [
         f"### {task} (budget {n_budget} trials; start {start:.4g})",
         "",
         "| method | "
         + " | ".join(f"after {trials[c]} ({int(100 * f)} %)" for c, f in zip(cols, FRACTIONS, strict=True))
+        + (f" | final, {n_final} fresh episodes" if n_final else "")
         + f" | trials to {target:.4g} (median, seeds reaching) | seeds |"
         + " s per run |"
         + (" V with the thesis's Sigma_e, after 100 % |" if thesis else ""),
-        "|---|" + "---|" * (len(cols) + 3 + thesis),
+        "|---|" + "---|" * (len(cols) + 3 + thesis + bool(n_final)),
     ]
     winner = max(rows, key=lambda r: final_mean(groups[r[1]]))[1]
     for _, label in rows:
         g = groups[label]
         cells = [_fmt(*ci95(g["curves"][:, c])) for c in cols]
+        if n_final:
+            cells.append(_fmt(*ci95(g["finals"])))
         reach = []
         for curve in g["curves"]:
             hit = np.nonzero(np.nan_to_num(curve, nan=-np.inf) >= target)[0]
@@ -781,13 +809,14 @@ def summary_table(tasks: list[str], groups: dict[str, dict[str, dict]], methods:
                 if (np.nan_to_num(c, nan=-np.inf) >= target).any()
             ]
             when = f"{int(np.median(reach))}" if 2 * len(reach) >= len(g["curves"]) else "-"
-            cell = f"{_fmt(*ci95(g['curves'][:, -1]))} [{when}]"
+            cell = f"{_fmt(*ci95(g['finals']))} [{when}]"
             cells.append(f"**{cell}**" if best[column] == top else cell)
         lines.append(f"| {task} | " + " | ".join(cells) + f" | {display(top[1])} |")
     lines += [
         "",
         "Final score of the policy mean after the whole budget, mean ± 95 % CI over seeds, [median trials to reach "
-        "start + 90 % of the best column's gain]; each column shows its best configuration.",
+        "start + 90 % of the best column's gain]; each column shows its best configuration. With --final-episodes, "
+        "a noisy task's final score is its final policy mean on that many fresh episodes (the curves keep theirs).",
     ]
     return "\n".join(lines)
 
@@ -922,6 +951,13 @@ def main(argv: list[str] | None = None) -> None:
         default="full",
         help="peers' hyperparameter grids, or only their first point (ARS on Swimmer: rl-zoo3's)",
     )
+    parser.add_argument(
+        "--final-episodes",
+        type=int,
+        default=0,
+        help="on the noisy tasks and Swimmer, score each run's final policy mean on this many episodes with seeds "
+        f"from {FINAL_SEED} (disjoint from the curve's) and rank by it; 0: the curve's last point",
+    )
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
     parser.add_argument("--report-only", action="store_true", help="redo the tables and plots from OUT/peers_raw.json")
@@ -941,7 +977,9 @@ def main(argv: list[str] | None = None) -> None:
         if "bo" in args.methods and importlib.util.find_spec("botorch") is None:
             print("skipping bo: botorch is not importable (pip install 'sb3-rsm[peers]')")
             args.methods = [m for m in args.methods if m != "bo"]
-        jobs = plan_jobs(tasks, seeds, args.methods, args.grid)
+        if args.final_episodes < 0:
+            parser.error(f"--final-episodes must be >= 0, got {args.final_episodes}")
+        jobs = plan_jobs(tasks, seeds, args.methods, args.grid, args.final_episodes)
         print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
         start = time.perf_counter()
         results = run_all(jobs, args.workers, progress=True)

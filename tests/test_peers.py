@@ -66,9 +66,29 @@ def test_summary_ranks_failed_runs_last_and_fast_keeps_thesis_entries():
     line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
     cells = [c.strip() for c in line.split("|")[2:-1]]
     assert cells[0] == "= thesis" and cells[1].startswith("**5") and cells[2].startswith("n/a")
-    groups["T"]["fast:reinforce"]["curves"][:, -1] = 6.0
+    groups["T"]["fast:reinforce"]["finals"][:] = 6.0
     line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
     assert line.split("|")[2].strip().startswith("**6")
+
+
+def test_final_episodes_score_the_final_mean_afresh_and_rank_by_it():
+    """``--final-episodes``: a noisy task's last policy mean is scored on that many fresh episodes, and the summary
+    ranks by that score, not by the curve's last point."""
+    job = peers.Job("Dart1-v0", "cma", {"sigma0": 1.0}, 0, budget=24, final_episodes=3)
+    (result,) = peers.run_all([job], workers=1)
+    assert result["error"] is None and result["final_episodes"] == 3 and len(result["final_theta"]) == 9
+    fresh = peers.Evaluator("Dart1-v0")(np.array(result["final_theta"]), 3, peers.FINAL_SEED)
+    assert result["final"] == fresh != result["score"][-1]
+    planned = peers.plan_jobs(["Cannon1-v0", "Dart1-v0"], 1, ["cma"], final_episodes=5)
+    assert [(j.task, j.final_episodes) for j in planned] == [("Dart1-v0", 5)] * 2 + [("Cannon1-v0", 0)] * 2
+
+    def run(label, curve_last, final):
+        return dict(task="T", method=label, label=label, config={}, seed=0, trials=[0, 10], score=[0.0, curve_last],
+                    final=final, final_episodes=7, error=None)  # fmt: skip
+
+    groups = peers.group_runs([run("ars", 5.0, 1.0), run("cma", 2.0, 3.0)])
+    line = next(x for x in peers.summary_table(["T"], groups).splitlines() if x.startswith("| T |"))
+    assert line.rstrip(" |").endswith("cma") and "final, 7 fresh episodes" in peers.task_table("T", groups["T"])
 
 
 def _synthetic_raw(tasks: list[str], methods: list[str], seeds: int = 2) -> list[dict]:
