@@ -142,6 +142,24 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     its features are far from chance level there; at the fast gait they are near it. No encoding tried reaches
     R^2 0.5 at the default gait with every feature at chance level; ``"feet"`` stays the default.
 
+    No linear encoding of the noise's *causes* would do better. ``benchmarks/noise_ceiling.py`` regresses the
+    distance on the actuator noise itself (the OU paths zeta and xi of eq. 3.5, which no robot senses, on RBFs) and
+    on the torque error it produces (what a joint torque sensor would add to the efference copy); held-out R^2
+    (leave-one-out, ridge chosen by leave-one-out), 1500 trials of each fixed policy:
+
+    | features (d_s) | initial gait (0.25 m, sd 0.11) | good gait (3.74 m, sd 1.24) |
+    |---|---|---|
+    | feet (8) | 0.12 | 0.39 |
+    | phase (8) | 0.63 | 0.65 |
+    | zeta and xi, 2 RBFs each (64) | 0.25 | 0.04 |
+    | zeta and xi, 4 RBFs each (128) | 0.24 | 0.04 |
+    | torque error, 4 RBFs (64) | 0.16 | 0.02 |
+    | feet + zeta and xi, 4 RBFs (136) | 0.26 | 0.41 |
+
+    At the good gait the noise causes all of the distance's spread, yet explains 4 % of it linearly: small torque
+    perturbations decide whether and when a foot slips or the robot stumbles, a threshold effect that no linear
+    model of the causes captures. Only encodings of the consequences (the footfalls) explain it.
+
     ## Action Space
 
     ``Box(low, high, (24,), float32)``: the joint range for every ``c0``, plus or minus half the range for ``c1``
@@ -183,7 +201,9 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     sensed, i.e. noisy, angles and their backward-difference velocities), ``"torque_cmd"`` (T, 16; the noise-free
     PD torque computed from the sensed state, the efference copy of eq. 5.8), ``"q_des"`` (T, 16),
     ``"foot_force"`` (T, 4; the normal force on each foot during each step, N) and the true ``"qpos"``/``"qvel"``
-    (T+1, 23/22) for analysis and rendering.
+    (T+1, 23/22) for analysis and rendering; in Quadruped2/3 also the actuator noise the robot cannot sense,
+    ``"zeta"`` and ``"xi"`` (T, 16; eq. 3.5's multiplicative and additive terms), for analyses such as
+    ``benchmarks/noise_ceiling.py``.
 
     ## Arguments
 
@@ -348,6 +368,8 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
                 qpos=qpos,
                 qvel=qvel,
             )
+            if self._zeta is not None and self._xi is not None:  # the actuator noise itself, for analysis only
+                info.update(zeta=self._zeta[k0:k1].copy(), xi=self._xi[k0:k1].copy())
         return self._observation(k1), reward, terminated, False, info
 
     # ------------------------------------------------------------------------------------------------------------
