@@ -136,6 +136,21 @@ def test_noise_belongs_to_the_noisy_variants():
     assert obs.shape == (33,)
 
 
+def test_streams_carry_the_actuator_noise_of_each_segment():
+    """Quadruped3's ten segments record consecutive slices of the same noise paths a Quadruped2 trial with the same
+    seed records whole; the noise-free variants record none."""
+    a = default_action()
+    whole = run_trial(QuadrupedEnv(2), a, 3)[1][-1]
+    segments = run_trial(QuadrupedEnv(3), a, 3)[1]
+    assert len(segments) == 10
+    for key in ("zeta", "xi"):
+        stacked = np.concatenate([info[key] for info in segments])
+        assert stacked.shape == whole[key].shape == (len(whole["q_des"]), len(JOINT_NAMES))
+        np.testing.assert_array_equal(stacked, whole[key])
+        assert np.all(np.std(stacked, axis=0) > 0)
+    assert "zeta" not in run_trial(QuadrupedEnv(0), a, 3)[1][-1]
+
+
 @pytest.mark.parametrize("scale", [1.0, 1e3, 1e8])
 def test_extreme_actions_stay_finite(scale):
     env = QuadrupedEnv(3)
