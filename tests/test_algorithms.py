@@ -5,6 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -110,6 +111,31 @@ def test_save_load_resumes_exactly(tmp_path, step_rule):
     loaded.learn(20, reset_num_timesteps=False)
     np.testing.assert_allclose(loaded.policy.mean, straight.policy.mean, rtol=0, atol=1e-12)
     assert loaded.num_timesteps == straight.num_timesteps
+
+
+@pytest.mark.parametrize(
+    "policy_class, kwargs",
+    [
+        (LinearPolicy, {}),
+        (LinearPolicy, {"with_bias": True}),
+        (MlpPolicy, {}),
+        (MlpPolicy, {"net_arch": [5], "activation_fn": th.nn.ReLU}),
+        (MlpPolicy, {"net_arch": [4, 3], "squash_output": True}),
+        (MlpPolicy, {"net_arch": [4], "activation_fn": th.nn.ELU}),  # no NumPy twin: the torch path
+    ],
+)
+def test_numpy_forward_equals_the_torch_controller(policy_class, kwargs):
+    """The NumPy forward pass of perturbed_actions computes what the torch controller computes at each draw."""
+    env = gym.make("Pendulum-v1")
+    policy = policy_class(env.observation_space, env.action_space, lambda _: 0.1, exploration_std=0.3, **kwargs)
+    assert (policy._numpy_layers is None) == (kwargs.get("activation_fn") is th.nn.ELU)
+    rng = np.random.default_rng(0)
+    obs, thetas = rng.standard_normal((6, 3)), rng.standard_normal((6, policy.n_params))
+    expected = []
+    for o, theta in zip(obs, thetas, strict=True):
+        policy.set_mean(theta)
+        expected.append(policy._to_env_action(policy.controller(th.as_tensor(o[None])).detach().numpy()[0]))
+    np.testing.assert_allclose(policy.perturbed_actions(obs, thetas), np.array(expected), rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("policy_class", [ConstantPolicy, LinearPolicy, MlpPolicy])

@@ -89,6 +89,9 @@ class EpisodicPolicy(BasePolicy):
         self.activation_fn = activation_fn
         self.with_bias = with_bias
         self.controller = self._make_controller().to(th.float64)
+        # (weight[, bias] slices of theta, activation) per layer of a plain Linear / Tanh / ReLU stack, for a
+        # NumPy forward pass without torch's per-call dispatch; None: the torch path
+        self._numpy_layers = _numpy_stack(self.controller)
         self._param_shapes = {name: p.shape for name, p in self.controller.named_parameters()}
         self.n_params = sum(p.numel() for p in self.controller.parameters())
         if initial_mean is not None:
@@ -185,6 +188,18 @@ class EpisodicPolicy(BasePolicy):
 
     def perturbed_actions(self, obs: np.ndarray, thetas: np.ndarray) -> np.ndarray:
         """Actions of each sub-environment under its own parameter draw: obs (k, ...), thetas (k, d)."""
+        layers = self._numpy_layers
+        if layers is not None:  # the same arithmetic in NumPy: no torch dispatch on every environment step
+            thetas = np.asarray(thetas, dtype=np.float64)
+            out = np.asarray(obs, dtype=np.float64).reshape(len(thetas), -1)
+            for slices, activation in layers:
+                weight = thetas[:, slices[0]].reshape(len(thetas), -1, out.shape[1])
+                out = np.einsum("koi,ki->ko", weight, out)
+                if len(slices) > 1:
+                    out += thetas[:, slices[1]]
+                if activation is not None:
+                    out = activation(out)
+            return self._to_env_action(out)
         params = self._unflatten(th.as_tensor(thetas, dtype=th.float64, device=self.device))
         obs_t = th.as_tensor(np.asarray(obs), dtype=th.float64, device=self.device)
         with th.no_grad():
@@ -217,6 +232,36 @@ class EpisodicPolicy(BasePolicy):
             raw = vmap(lambda p, o: functional_call(self.controller, p, (o[None],))[0])(self._unflatten(thetas), obs)
         raw = raw.detach()
         return th.tanh(raw) if self.squash_output else raw
+
+
+def _relu(x: np.ndarray) -> np.ndarray:
+    return np.maximum(x, 0.0)
+
+
+_NUMPY_ACTIVATIONS: dict[type[nn.Module], Any] = {nn.Tanh: np.tanh, nn.ReLU: _relu}
+
+
+def _numpy_stack(controller: nn.Module) -> list[tuple[list[slice], Any]] | None:
+    """Flat-parameter slices and NumPy activations of a Sequential of Flatten, Linear, Tanh and ReLU modules."""
+    if not isinstance(controller, nn.Sequential):
+        return None
+    layers: list[tuple[list[slice], Any]] = []
+    start = 0
+    for module in controller:
+        if isinstance(module, nn.Flatten):
+            continue
+        if isinstance(module, nn.Linear):
+            slices = []
+            for param in (module.weight, module.bias):
+                if param is not None:
+                    slices.append(slice(start, start + param.numel()))
+                    start += param.numel()
+            layers.append((slices, None))
+        elif type(module) in _NUMPY_ACTIVATIONS and layers and layers[-1][1] is None:
+            layers[-1] = (layers[-1][0], _NUMPY_ACTIVATIONS[type(module)])
+        else:
+            return None
+    return layers
 
 
 class ConstantPolicy(EpisodicPolicy):
