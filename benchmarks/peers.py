@@ -590,9 +590,19 @@ def run_job(job: Job) -> dict[str, Any]:
 # ---------------------------------------------------------------------------------------------------------------------
 # Planning, aggregation, report
 # ---------------------------------------------------------------------------------------------------------------------
-def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "full", final_episodes: int = 0) -> list[Job]:
-    """Every (task, method, grid point, seed); ``grid="first"`` keeps only each peer's first grid point;
-    ``final_episodes`` applies to the tasks whose score is an average over episodes (the noisy ones, Swimmer)."""
+def plan_jobs(
+    tasks: list[str],
+    seeds: int,
+    methods: list[str],
+    grid: str = "full",
+    final_episodes: int = 0,
+    first_seed: int = 0,
+    labels: list[str] | None = None,
+) -> list[Job]:
+    """Every (task, method, grid point, seed) with seeds ``first_seed .. first_seed + seeds - 1``; ``grid="first"``
+    keeps only each peer's first grid point, ``labels`` only the configurations with these labels (say the best
+    of each method, selected on other seeds); ``final_episodes`` applies to the tasks whose score is an average
+    over episodes (the noisy ones, Swimmer)."""
     cut = (lambda g: g[:1]) if grid == "first" else (lambda g: g)
     jobs = []
     for task in tasks:
@@ -615,7 +625,13 @@ def plan_jobs(tasks: list[str], seeds: int, methods: list[str], grid: str = "ful
         if "bo" in methods and not swimmer:
             specs += [("bo", c) for c in cut(bo_grid(task))]
         n_final = final_episodes if task in NOISY or swimmer else 0
-        jobs += [Job(task, m, c, s, final_episodes=n_final) for m, c in specs for s in range(seeds)]
+        seed_range = range(first_seed, first_seed + seeds)
+        jobs += [Job(task, m, c, s, final_episodes=n_final) for m, c in specs for s in seed_range]
+    if labels is not None:
+        unknown = set(labels) - {j.label for j in jobs}
+        if unknown:
+            raise ValueError(f"--labels: no planned configuration is labelled {sorted(unknown)}")
+        jobs = [j for j in jobs if j.label in labels]
     # slow ones first so the pool's tail is short
     return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
 
@@ -958,6 +974,14 @@ def main(argv: list[str] | None = None) -> None:
         help="on the noisy tasks and Swimmer, score each run's final policy mean on this many episodes with seeds "
         f"from {FINAL_SEED} (disjoint from the curve's) and rank by it; 0: the curve's last point",
     )
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first-seed .. first-seed + seeds - 1")
+    parser.add_argument(
+        "--labels",
+        nargs="+",
+        default=None,
+        help="run only the configurations with these labels ('fast:rsm', 'rsm:reinforce', 'cma(sigma0=3)', "
+        "'ars(learning_rate=1, delta_std=2)'): each method's best, chosen on seeds other than these",
+    )
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
     parser.add_argument("--report-only", action="store_true", help="redo the tables and plots from OUT/peers_raw.json")
@@ -967,7 +991,7 @@ def main(argv: list[str] | None = None) -> None:
         results = json.loads((args.out / "peers_raw.json").read_text())
         present = list(dict.fromkeys(r["task"] for r in results))
         tasks = [t for t in (args.tasks or present) if t in present]
-        seeds = max(r["seed"] for r in results) + 1
+        seeds = len({r["seed"] for r in results})
         wall = sum(r["seconds"] for r in results)
         header = f" ({seeds} seeds; {wall / 60:.1f} min of run time in all, from {args.out / 'peers_raw.json'})\n"
     else:
@@ -979,7 +1003,7 @@ def main(argv: list[str] | None = None) -> None:
             args.methods = [m for m in args.methods if m != "bo"]
         if args.final_episodes < 0:
             parser.error(f"--final-episodes must be >= 0, got {args.final_episodes}")
-        jobs = plan_jobs(tasks, seeds, args.methods, args.grid, args.final_episodes)
+        jobs = plan_jobs(tasks, seeds, args.methods, args.grid, args.final_episodes, args.first_seed, args.labels)
         print(f"{len(jobs)} runs on {tasks}, {seeds} seeds, {args.workers} workers -> {args.out}")
         start = time.perf_counter()
         results = run_all(jobs, args.workers, progress=True)

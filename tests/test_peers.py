@@ -79,6 +79,14 @@ def test_final_episodes_score_the_final_mean_afresh_and_rank_by_it():
     assert result["error"] is None and result["final_episodes"] == 3 and len(result["final_theta"]) == 9
     fresh = peers.Evaluator("Dart1-v0")(np.array(result["final_theta"]), 3, peers.FINAL_SEED)
     assert result["final"] == fresh != result["score"][-1]
+    chosen = peers.plan_jobs(
+        ["Cannon1-v0"], 2, ["fast", "ars"], first_seed=10, labels=["fast:rsm", "ars(learning_rate=1, delta_std=2)"]
+    )
+    assert sorted((j.label, j.seed) for j in chosen) == sorted(
+        (lab, s) for lab in ("fast:rsm", "ars(learning_rate=1, delta_std=2)") for s in (10, 11)
+    )
+    with pytest.raises(ValueError, match="labelled"):
+        peers.plan_jobs(["Cannon1-v0"], 1, ["ars"], labels=["ars(learning_rate=7)"])
     planned = peers.plan_jobs(["Cannon1-v0", "Dart1-v0"], 1, ["cma"], final_episodes=5)
     assert [(j.task, j.final_episodes) for j in planned] == [("Dart1-v0", 5)] * 2 + [("Cannon1-v0", 0)] * 2
 
