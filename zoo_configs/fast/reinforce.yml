@@ -31,6 +31,10 @@ Cannon0-v0:
 # seeds 100-139: final -2015 +- 140 (median -1803; optimum -1630), against -3036 +- 640 for natural_pg.yml's entry
 # (the best before) and -2572 +- 430 with memory 10 at the full step; the adaptive rule did worse (actuator noise
 # hides the reversals it watches for).
+# Then twice the exploration std at the same absolute step (lin_2 stds of the wider exploration), screened on seeds
+# 100-139 (-1877 +- 69 against -2015 +- 140, p = 0.08; 1.5x and 2x at the full step, a third of it and the
+# quadratic RSM with reuse were not better) and confirmed on fresh seeds 140-179 (-1960 +- 143 against -2486 +- 467,
+# p = 0.03). peers.py's held-out seeds 10-49 with the entry before: -2077 +- 140.
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
@@ -38,8 +42,8 @@ Cannon1-v0:
   sensor_memory: 5
   sensor_features: quadratic
   n_trials: 5
-  exploration_std: [0.316, 0.632]
-  learning_rate: lin_4.0
+  exploration_std: [0.632, 1.264]
+  learning_rate: lin_2.0
   policy_kwargs:
     initial_mean: [35.0, 90.0]
 
