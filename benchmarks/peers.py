@@ -16,6 +16,9 @@ With ``--final-episodes N`` the final policy mean of every run on those tasks is
 seeds 20_000.. (disjoint from the curve's), and the tables rank by that. On Quadruped2 near a good gait one
 episode's distance has a standard deviation of about 1.1 m, so the 20-episode score of one policy is off by about
 0.22 m (measured against 400 episodes): as much as the spread between seeds, which hides the methods' differences.
+On the darts the 20 fixed seeds are a common offset instead: they score every final policy better than fresh
+episodes do (Dart2: -0.025 against -0.044 for 200 fresh episodes, for sb3-rsm and ARS alike), but their error varies
+little between policies (7.6e-5 on Dart1, 6.6e-4 on Dart2, against 1000 episodes), so they rank policies correctly.
 
 Parameterisation. On the open-loop tasks every method searches the same vector, the action plan theta, in units
 of the task's exploration standard deviation s (the zoo config's ``exploration_std``): the peers act in
