@@ -107,14 +107,17 @@ Quadruped0-v0:
 # with exploration 0.01 and a 20-std step (the same step length), 4.26 m with a draw per segment and 4.12 m with the
 # thesis file's decaying step and a draw per trial. Mirrored pairs (4.52-4.75), a second-order response surface
 # (4.17), 10 trials per step (3.94) and longer or shorter steps did no better.
+# Then exploration 0.04 at half the step (the same absolute step): screened on seeds 100-111 (5.09 +- 0.18 m against
+# 4.90 +- 0.18, p = 0.12; 0.03 at 2/3 of the step 4.93) and confirmed on fresh seeds 112-131 (5.11 +- 0.18 m against
+# 4.81 +- 0.20, p = 0.03).
 Quadruped1-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 20
   resample: trial
-  exploration_std: 0.02
-  learning_rate: 10.0
+  exploration_std: 0.04
+  learning_rate: 5.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
