@@ -5,8 +5,8 @@ The sensor estimators (thesis chapter 5, issue #12's memory) can only remove the
 linear in the sensor features. The quadruped's encodings explain 14-44 % of it (``envs/quadruped/env.py``). This
 benchmark asks whether a better encoding of the *causes* could do better, by giving the regression the causes
 themselves: the OU paths zeta and xi of eq. 3.5 (which no real robot senses) and the torque error they produce,
-zeta tau_PD + xi (what a joint torque sensor would read, less the efference copy). Each is reduced like the
-thesis's encodings, by dot products with Gaussian RBFs in time.
+the applied torque less the noise-free one (what a joint torque sensor would add to the efference copy). Each is
+reduced like the thesis's encodings, by dot products with Gaussian RBFs in time.
 
 Trials at a fixed policy (environment noise only, the same noise paths for every encoding). R^2 is held out:
 1 - LOO error / total sum of squares, of a ridge fit whose strength leave-one-out also picks (thesis 4.3.1's
@@ -19,6 +19,7 @@ grid, ``sb3_rsm.estimators._prior``), so a large d_s cannot score by overfitting
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -46,15 +47,16 @@ def held_out_r2(y: np.ndarray, features: np.ndarray) -> float:
     return float(1.0 - min(errors) / np.sum((y - y.mean()) ** 2))
 
 
-def encodings(infos: list[dict], dt: float, kp: np.ndarray, kv: np.ndarray) -> dict[str, np.ndarray]:
-    """Cause features of every trial: the noise paths on 2 and 4 RBFs per joint, the torque error on 4."""
+def encodings(infos: list[dict], dt: float, actuation: Any) -> dict[str, np.ndarray]:
+    """Cause features of every trial: the noise paths on 2 and 4 RBFs per joint, and on 4 the torque error, the
+    applied torque less the noise-free one at the same state (both within the torque limits, eq. 3.5)."""
     out: dict[str, list[np.ndarray]] = {"noise, 2 RBFs": [], "noise, 4 RBFs": [], "torque error, 4 RBFs": []}
     for info in infos:
         zeta, xi = info["zeta"], info["xi"]
         times = dt * np.arange(len(zeta))
         two, four = (GaussianRBFs.evenly_spaced(dt * len(zeta), k) for k in (2, 4))
         q, v = info["qpos"][:-1, 7:], info["qvel"][:-1, 6:]
-        torque_error = zeta * (kp * (info["q_des"] - q) - kv * v) + xi
+        torque_error = actuation.applied_torque(info["q_des"], q, v, zeta, xi) - actuation.applied_torque(info["q_des"], q, v)
         out["noise, 2 RBFs"].append(np.r_[two.project(zeta, times), two.project(xi, times)])
         out["noise, 4 RBFs"].append(np.r_[four.project(zeta, times), four.project(xi, times)])
         out["torque error, 4 RBFs"].append(four.project(torque_error, times))
@@ -67,7 +69,6 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args(argv)
     probe = gym.make(TASK).unwrapped
-    dt, kp, kv = probe.dt, probe.actuation.kp, probe.actuation.kv
     rows = []
     for policy_name, policy in POLICIES.items():
         by_encoding = {}
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> None:
         if not np.array_equal(feet.score, phase.score):
             raise RuntimeError("the two encodings' trials saw different noise: the comparison would not be paired")
         features = {"feet (the default, 8)": feet.sensors, "phase (8)": phase.sensors}
-        causes = encodings(feet.infos, dt, kp, kv)
+        causes = encodings(feet.infos, probe.dt, probe.actuation)
         features |= {f"{name} ({x.shape[1]})": x for name, x in causes.items()}
         features[f"feet + noise, 4 RBFs ({8 + causes['noise, 4 RBFs'].shape[1]})"] = np.hstack(
             [feet.sensors, causes["noise, 4 RBFs"]]

@@ -144,7 +144,8 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
 
     No linear encoding of the noise's *causes* would do better. ``benchmarks/noise_ceiling.py`` regresses the
     distance on the actuator noise itself (the OU paths zeta and xi of eq. 3.5, which no robot senses, on RBFs) and
-    on the torque error it produces (what a joint torque sensor would add to the efference copy); held-out R^2
+    on the torque error it produces (the applied torque less the noise-free one at the same state, within the
+    torque limits: what a joint torque sensor would add to the efference copy); held-out R^2
     (leave-one-out, ridge chosen by leave-one-out), 1500 trials of each fixed policy:
 
     | features (d_s) | initial gait (0.25 m, sd 0.11) | good gait (3.74 m, sd 1.24) |
@@ -153,7 +154,7 @@ class QuadrupedEnv(SegmentMujocoEnv, EzPickle):
     | phase (8) | 0.63 | 0.65 |
     | zeta and xi, 2 RBFs each (64) | 0.25 | 0.04 |
     | zeta and xi, 4 RBFs each (128) | 0.24 | 0.04 |
-    | torque error, 4 RBFs (64) | 0.16 | 0.02 |
+    | torque error, 4 RBFs (64) | 0.15 | 0.02 |
     | feet + zeta and xi, 4 RBFs (136) | 0.26 | 0.41 |
 
     At the good gait the noise causes all of the distance's spread, yet explains 4 % of it linearly: small torque
