@@ -192,11 +192,11 @@ class EpisodicPolicy(BasePolicy):
         if layers is not None:  # the same arithmetic in NumPy: no torch dispatch on every environment step
             thetas = np.asarray(thetas, dtype=np.float64)
             out = np.asarray(obs, dtype=np.float64).reshape(len(thetas), -1)
-            for slices, activation in layers:
-                weight = thetas[:, slices[0]].reshape(len(thetas), -1, out.shape[1])
+            for weight_at, bias_at, activation in layers:
+                weight = thetas[:, weight_at].reshape(len(thetas), -1, out.shape[1])
                 out = np.einsum("koi,ki->ko", weight, out)
-                if len(slices) > 1:
-                    out += thetas[:, slices[1]]
+                if bias_at is not None:
+                    out += thetas[:, bias_at]
                 if activation is not None:
                     out = activation(out)
             return self._to_env_action(out)
@@ -241,24 +241,26 @@ def _relu(x: np.ndarray) -> np.ndarray:
 _NUMPY_ACTIVATIONS: dict[type[nn.Module], Any] = {nn.Tanh: np.tanh, nn.ReLU: _relu}
 
 
-def _numpy_stack(controller: nn.Module) -> list[tuple[list[slice], Any]] | None:
-    """Flat-parameter slices and NumPy activations of a Sequential of Flatten, Linear, Tanh and ReLU modules."""
+def _numpy_stack(controller: nn.Module) -> list[tuple[slice, slice | None, Any]] | None:
+    """(weight slice, bias slice or None, NumPy activation or None) of theta per Linear layer of a Sequential of
+    Flatten, Linear, Tanh and ReLU modules; None for any other controller."""
     if not isinstance(controller, nn.Sequential):
         return None
-    layers: list[tuple[list[slice], Any]] = []
+    layers: list[tuple[slice, slice | None, Any]] = []
     start = 0
     for module in controller:
         if isinstance(module, nn.Flatten):
             continue
         if isinstance(module, nn.Linear):
-            slices = []
-            for param in (module.weight, module.bias):
-                if param is not None:
-                    slices.append(slice(start, start + param.numel()))
-                    start += param.numel()
-            layers.append((slices, None))
-        elif type(module) in _NUMPY_ACTIVATIONS and layers and layers[-1][1] is None:
-            layers[-1] = (layers[-1][0], _NUMPY_ACTIVATIONS[type(module)])
+            weight_at = slice(start, start + module.weight.numel())
+            start = weight_at.stop
+            bias_at = None
+            if module.bias is not None:
+                bias_at = slice(start, start + module.bias.numel())
+                start = bias_at.stop
+            layers.append((weight_at, bias_at, None))
+        elif type(module) in _NUMPY_ACTIVATIONS and layers and layers[-1][2] is None:
+            layers[-1] = (*layers[-1][:2], _NUMPY_ACTIVATIONS[type(module)])
         else:
             return None
     return layers
