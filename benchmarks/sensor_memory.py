@@ -63,9 +63,11 @@ def run(task: str, label: str, algo: str, overrides: dict[str, Any], seed: int) 
     start = time.perf_counter()
     overrides = dict(overrides)
     factor = overrides.pop("step", 1.0)  # a multiple of the entry's learning rate (a schedule keeps its shape)
+    # a number or "lin_X", as in the YAML files
+    rate: Any = learning_rate_from_config(overrides.get("learning_rate", zoo_entry(algo, task, "fast")["learning_rate"]))
     if factor != 1.0:
-        rate = learning_rate_from_config(zoo_entry(algo, task, "fast")["learning_rate"])
-        overrides["learning_rate"] = (lambda p, rate=rate: factor * rate(p)) if callable(rate) else factor * rate
+        rate = (lambda p, rate=rate: factor * rate(p)) if callable(rate) else factor * rate
+    overrides["learning_rate"] = rate
     model, n_timesteps = model_from_config(algo, task, "fast", seed=seed, verbose=0, **overrides)
     scores: list[float] = []
     model.learn(n_timesteps, callback=TrialScores())
@@ -90,7 +92,8 @@ def main(argv: list[str] | None = None) -> None:
         nargs="+",
         default=[],
         metavar="LABEL|ALGO|JSON",
-        help="more variants, e.g. 'natural lr 20|natural_pg|{\"learning_rate\": 20.0}' (overrides of ALGO's fast entry)",
+        help="more variants, e.g. 'natural lr 20|natural_pg|{\"learning_rate\": 20.0}' (overrides of ALGO's fast entry; "
+        "learning_rate may be 'lin_X', and 'step' multiplies the learning rate)",
     )
     parser.add_argument("--reference", default="baseline", help="label the verdicts compare against")
     args = parser.parse_args(argv)
