@@ -62,6 +62,8 @@ Dart0-v0:
 
 # Measured (10 seeds, 20 evaluation episodes): final -0.00134 (worst -0.0016), thesis file -0.0106.
 # The exploration stays fixed: shrinking it under the actuator noise stalls the noisy gradient.
+# Seeds 100-119: decaying steps (lin_4, lin_6), target 0.3 and mirrored pairs all end within 2 % of this entry
+# (-0.00136 to -0.00139 against -0.00137, p > 0.6).
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
@@ -129,7 +131,9 @@ Quadruped1-v0:
 # the actuator noise. Mirrored pairs (15 perturbations, each run with both signs): seeds 100-111 final 3.60 m against
 # 3.50 m unmirrored (no significant difference; a second-order response surface 3.51, sensor memory with quadratic
 # foot-force features 3.21, exploration 0.04 3.37 on seeds 100-105).
-# On peers.py's seeds 0-4 it did not carry over: 3.29 +- 0.51 m against 3.51 +- 0.33 m unmirrored.
+# On peers.py's seeds 0-4 it did not carry over: 3.29 +- 0.51 m against 3.51 +- 0.33 m unmirrored. Held-out seeds
+# 10-49 (200 fresh episodes): 3.50 +- 0.10 m. Quadruped1's recipe (exploration 0.04, lr 5, scaled exploration) did
+# worse on seeds 100-111 (3.33 against 3.60, p = 0.07); exploration 0.04 at lr 7.5 the same (3.64, p = 0.8).
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
@@ -147,7 +151,8 @@ Quadruped2-v0:
 # One draw per trial, exploration 0.03. Measured (6 seeds, 400 trials): final 3.36 m (worst 2.75), against
 # 2.54 m with a draw per segment and exploration 0.02. Mirrored pairs: seeds 100-111 final 3.48 m against 3.23 m
 # unmirrored (no significant difference; a second-order response surface 3.21, sensor memory with quadratic foot-force
-# features 2.83 on seeds 100-105).
+# features 2.83 on seeds 100-105). Held-out seeds 10-49 (200 fresh episodes): 3.31 +- 0.12 m. Quadruped1's recipe
+# (exploration 0.04, lr 5, scaled exploration) did worse on seeds 100-111: 3.23 against 3.48 m (p = 0.08).
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
