@@ -63,6 +63,7 @@ Usage::
     python benchmarks/peers.py --seeds 5 --workers 2         # the nine thesis tasks
     python benchmarks/peers.py --tasks Swimmer-v5 --seeds 3  # the linear-policy task (slow)
     python benchmarks/peers.py --methods bo --seeds 5        # Bayesian optimisation alone (opt-in: slow)
+    python benchmarks/peers.py --report-only --join A B --out AB  # one report of two blocks of seeds run apart
 
 Writes OUT/peers.md (the tables), OUT/peers_<task>.png (curves with 95 % bands) and OUT/peers_raw.json
 (every run's curve); OUT defaults to $SB3_RSM_PEERS or /tmp/sb3_rsm_peers.
@@ -988,8 +989,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--out", type=Path, default=default_out())
     parser.add_argument("--quick", action="store_true", help=f"{QUICK_TASKS}, 3 seeds")
     parser.add_argument("--report-only", action="store_true", help="redo the tables and plots from OUT/peers_raw.json")
+    parser.add_argument(
+        "--join",
+        nargs="+",
+        type=Path,
+        metavar="DIR",
+        help="with --report-only: first write the runs of these earlier OUT directories, together, to OUT/peers_raw.json "
+        "(say, two blocks of seeds run apart)",
+    )
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.join:
+        if not args.report_only:
+            parser.error("--join needs --report-only")
+        (args.out / "peers_raw.json").write_text(json.dumps(join_runs(args.join)))
     if args.report_only:
         results = json.loads((args.out / "peers_raw.json").read_text())
         present = list(dict.fromkeys(r["task"] for r in results))
@@ -1027,6 +1040,21 @@ def main(argv: list[str] | None = None) -> None:
     for r in results:
         if r["error"]:
             print(f"FAILED {r['task']} {r['label']} seed {r['seed']}: {r['error']}")
+
+
+def join_runs(directories: list[Path]) -> list[dict[str, Any]]:
+    """The runs of several ``peers_raw.json`` files as one list; a (task, label, seed) run found twice is an error,
+    since it would count one seed twice."""
+    runs: list[dict[str, Any]] = []
+    seen: dict[tuple[str, str, int], Path] = {}
+    for directory in directories:
+        for run in json.loads((directory / "peers_raw.json").read_text()):
+            key = (run["task"], run["label"], run["seed"])
+            if key in seen:
+                raise ValueError(f"{key} is in both {seen[key]} and {directory}: join runs of disjoint seeds")
+            seen[key] = directory
+            runs.append(run)
+    return runs
 
 
 if __name__ == "__main__":

@@ -212,3 +212,21 @@ def test_trials_to_target_and_the_speed_verdict():
     assert row.endswith("| first, intervals overlap |")
     row = peers.speed_table(["T"], peers.group_runs(run("fast:rsm", "fast:rsm", [30] * 5) + run("cma", "cma", [20] * 5)))
     assert row.splitlines()[2].endswith("| not first |")
+
+
+def test_join_merges_disjoint_seed_blocks_and_refuses_a_seed_twice(tmp_path):
+    """``--report-only --join A B``: the report covers both blocks' seeds; the same run in both is refused."""
+    first, second, both = tmp_path / "a", tmp_path / "b", tmp_path / "ab"
+    runs = _synthetic_raw(["Cannon0-v0"], ["ars"])
+    for directory, block in ((first, 0), (second, 100)):
+        directory.mkdir()
+        shifted = [dict(r, seed=r["seed"] + block) for r in runs]
+        (directory / "peers_raw.json").write_text(json.dumps(shifted))
+    peers.main(["--report-only", "--join", str(first), str(second), "--out", str(both)])
+    joined = json.loads((both / "peers_raw.json").read_text())
+    assert len(joined) == 2 * len(runs)
+    assert f"({2 * len({r['seed'] for r in runs})} seeds;" in (both / "peers.md").read_text()
+    with pytest.raises(ValueError, match=r"\('Cannon0-v0', .*\) is in both .*a and .*a: join runs of disjoint seeds"):
+        peers.join_runs([first, first])
+    with pytest.raises(SystemExit):
+        peers.main(["--join", str(first), "--out", str(both)])
