@@ -19,13 +19,13 @@ grid, ``sb3_rsm.estimators._prior``), so a large d_s cannot score by overfitting
 from __future__ import annotations
 
 import argparse
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401
 from envs._mujoco.encoding_stats import collect_trials
+from envs._mujoco.pd_control import NoisyPDActuation
 from envs._mujoco.sensors import GaussianRBFs
 from envs.quadruped.calibration import POLICIES
 from sb3_rsm.estimators._prior import LOO_GRID, loo_error
@@ -47,7 +47,7 @@ def held_out_r2(y: np.ndarray, features: np.ndarray) -> float:
     return float(1.0 - min(errors) / np.sum((y - y.mean()) ** 2))
 
 
-def encodings(infos: list[dict], dt: float, actuation: Any) -> dict[str, np.ndarray]:
+def encodings(infos: list[dict], dt: float, actuation: NoisyPDActuation) -> dict[str, np.ndarray]:
     """Cause features of every trial: the noise paths on 2 and 4 RBFs per joint, and on 4 the torque error, the
     applied torque less the noise-free one at the same state (both within the torque limits, eq. 3.5)."""
     out: dict[str, list[np.ndarray]] = {"noise, 2 RBFs": [], "noise, 4 RBFs": [], "torque error, 4 RBFs": []}

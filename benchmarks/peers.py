@@ -952,6 +952,21 @@ def run_all(jobs: list[Job], workers: int, progress: bool = False) -> list[dict]
         return [f.result() for f in futures]
 
 
+def join_runs(directories: list[Path]) -> list[dict[str, Any]]:
+    """The runs of several ``peers_raw.json`` files as one list; a (task, label, seed) run found twice is an error,
+    since it would count one seed twice."""
+    runs: list[dict[str, Any]] = []
+    seen: dict[tuple[str, str, int], Path] = {}
+    for directory in directories:
+        for run in json.loads((directory / "peers_raw.json").read_text()):
+            key = (run["task"], run["label"], run["seed"])
+            if key in seen:
+                raise ValueError(f"{key} is in both {seen[key]} and {directory}: join runs of disjoint seeds")
+            seen[key] = directory
+            runs.append(run)
+    return runs
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the thesis's tasks {THESIS_TASKS}")
@@ -1040,21 +1055,6 @@ def main(argv: list[str] | None = None) -> None:
     for r in results:
         if r["error"]:
             print(f"FAILED {r['task']} {r['label']} seed {r['seed']}: {r['error']}")
-
-
-def join_runs(directories: list[Path]) -> list[dict[str, Any]]:
-    """The runs of several ``peers_raw.json`` files as one list; a (task, label, seed) run found twice is an error,
-    since it would count one seed twice."""
-    runs: list[dict[str, Any]] = []
-    seen: dict[tuple[str, str, int], Path] = {}
-    for directory in directories:
-        for run in json.loads((directory / "peers_raw.json").read_text()):
-            key = (run["task"], run["label"], run["seed"])
-            if key in seen:
-                raise ValueError(f"{key} is in both {seen[key]} and {directory}: join runs of disjoint seeds")
-            seen[key] = directory
-            runs.append(run)
-    return runs
 
 
 if __name__ == "__main__":
