@@ -20,7 +20,15 @@ import yaml
 import envs  # registers the tasks
 from sb3_rsm import ALGOS
 from sb3_rsm.common.episodic import EpisodicPolicyGradient
-from sb3_rsm.zoo import PROFILES, _defaults, config_file, learning_rate_from_config, zoo_entry
+from sb3_rsm.zoo import (
+    PROFILES,
+    _defaults,
+    config_file,
+    learning_rate_from_config,
+    normalize_kwargs_from_config,
+    vec_env_from_config,
+    zoo_entry,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -165,6 +173,33 @@ def test_learning_rate_from_config_matches_rl_zoo3s_meaning():
     for bad in ("exp_0.1", "lin_x", "0.1", True, None):
         with pytest.raises(ValueError, match="learning_rate"):
             learning_rate_from_config(bad)
+
+
+def test_normalize_is_read_as_rl_zoo3_reads_it_without_eval():
+    assert normalize_kwargs_from_config(False) is None and normalize_kwargs_from_config(None) is None
+    assert normalize_kwargs_from_config(True) == {}
+    assert normalize_kwargs_from_config("dict(norm_obs=True, norm_reward=False)") == {"norm_obs": True, "norm_reward": False}
+    assert normalize_kwargs_from_config({"clip_obs": 5.0}) == {"clip_obs": 5.0}
+    for bad in ("__import__('os').system('true')", "dict(norm_obs=print())", "dict(**x)", "{'norm_obs': True}", 1):
+        with pytest.raises(ValueError, match="normalize"):
+            normalize_kwargs_from_config(bad)
+
+
+def test_vec_env_from_config_honours_the_zoo_env_keys():
+    """normalize, frame_stack and env_kwargs build what rl-zoo3 would build; keys only rl-zoo3 knows are refused."""
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
+
+    entry = {"n_envs": 2, "normalize": "dict(norm_obs=True, norm_reward=False)", "frame_stack": 2, "learning_rate": 1.0}
+    entry["env_kwargs"] = {"healthy_reward": 0.0}
+    env = vec_env_from_config("Hopper-v5", entry, seed=0)
+    assert entry == {"learning_rate": 1.0}  # the constructor's keys are left
+    assert isinstance(env, VecNormalize) and env.norm_obs and not env.norm_reward
+    assert isinstance(env.venv, VecFrameStack) and env.num_envs == 2
+    assert env.observation_space.shape == (22,)  # 11 observations, stacked twice
+    assert env.get_attr("_healthy_reward") == [0.0, 0.0]
+    env.close()
+    with pytest.raises(ValueError, match="env_wrapper"):
+        vec_env_from_config("Hopper-v5", {"env_wrapper": "gymnasium.wrappers.TimeAwareObservation"})
 
 
 def test_defaults_go_before_the_users_arguments():

@@ -26,6 +26,7 @@ Importing this package does not import rl-zoo3 (it patches Gymnasium's ``TimeLim
 from __future__ import annotations
 
 import argparse
+import ast
 import copy
 import functools
 import importlib.resources
@@ -36,6 +37,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from stable_baselines3.common.utils import LinearSchedule
+from stable_baselines3.common.vec_env import VecEnv
 
 from envs import TASK_IDS
 from sb3_rsm import ALGOS
@@ -52,7 +54,9 @@ __all__ = [
     "load_config",
     "main",
     "model_from_config",
+    "normalize_kwargs_from_config",
     "register",
+    "vec_env_from_config",
     "zoo_entry",
 ]
 
@@ -79,6 +83,8 @@ CONFIG_DIR: Path = _find_config_dir()
 SCRIPTS: tuple[str, ...] = ("train", "enjoy", "record_video", "plot_train", "plot_from_file", "all_plots")
 
 _LINEAR_PREFIXES = ("lin", "linear")
+# rl-zoo3 keys that name Python objects or callbacks: model_from_config cannot honour them
+_RL_ZOO_ONLY_KEYS = frozenset({"env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs"})
 
 
 #: the config profiles: the thesis's protocol (the default) and the settings that need the fewest trials
@@ -134,22 +140,66 @@ def zoo_entry(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any]
 def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int | None = None, **kwargs: Any):
     """The model a zoo entry describes, built directly (no rl-zoo3), and the entry's ``n_timesteps``.
 
-    The environment is ``make_vec_env(env_id, n_envs=<the entry's n_envs or 1>, seed=seed)``; ``kwargs`` go to
-    the constructor after the entry's own (``verbose=0`` say). Zoo-only keys (``normalize``, ``frame_stack``)
-    are dropped, as the entries of this package never set them.
+    The environment is :func:`vec_env_from_config`'s; ``kwargs`` go to the constructor after the entry's own
+    (``verbose=0`` say). With ``normalize`` the model's env is a ``VecNormalize``, whose statistics are not in the
+    model file: save them with ``model.get_vec_normalize_env().save(path)``, as rl-zoo3 does.
+    """
+    entry = zoo_entry(algo, env_id, profile)
+    n_timesteps = int(float(entry.pop("n_timesteps")))
+    env = vec_env_from_config(env_id, entry, seed)
+    policy = entry.pop("policy")
+    entry["learning_rate"] = learning_rate_from_config(entry["learning_rate"])
+    return ALGOS[algo](policy, env, seed=seed, **{**entry, **kwargs}), n_timesteps
+
+
+def vec_env_from_config(env_id: str, entry: dict[str, Any], seed: int | None = None) -> VecEnv:
+    """The vectorised environment of a zoo entry, as rl-zoo3 builds it; pops the keys it uses from ``entry``.
+
+    ``n_envs`` (default 1) and ``env_kwargs`` go to ``make_vec_env``; ``frame_stack: N`` adds ``VecFrameStack``;
+    ``normalize`` (``true``, a mapping, or rl-zoo3's string ``"dict(norm_obs=True, norm_reward=False)"``) adds
+    ``VecNormalize`` with those keywords. Other rl-zoo3 keys (``env_wrapper``, ``callback``, ...) are refused here
+    rather than silently dropped: only rl-zoo3's own ``train`` knows them.
     """
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
     import envs  # noqa: F401  (registers the tasks)
 
-    entry = zoo_entry(algo, env_id, profile)
-    n_timesteps = int(float(entry.pop("n_timesteps")))
-    for key in ("normalize", "frame_stack"):
-        entry.pop(key, None)
-    policy, n_envs = entry.pop("policy"), int(entry.pop("n_envs", 1))
-    entry["learning_rate"] = learning_rate_from_config(entry["learning_rate"])
-    env = make_vec_env(env_id, n_envs=n_envs, seed=seed)
-    return ALGOS[algo](policy, env, seed=seed, **{**entry, **kwargs}), n_timesteps
+    unsupported = sorted(set(entry) & _RL_ZOO_ONLY_KEYS)
+    if unsupported:
+        raise ValueError(f"{env_id}: zoo keys {unsupported} need rl-zoo3 (python -m sb3_rsm.zoo train)")
+    n_envs, env_kwargs = int(entry.pop("n_envs", 1)), entry.pop("env_kwargs", None)
+    frame_stack, normalize = entry.pop("frame_stack", None), entry.pop("normalize", False)
+    env: VecEnv = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs)
+    if frame_stack:
+        env = VecFrameStack(env, int(frame_stack))
+    normalize_kwargs = normalize_kwargs_from_config(normalize)
+    if normalize_kwargs is not None:
+        env = VecNormalize(env, **normalize_kwargs)
+    return env
+
+
+def normalize_kwargs_from_config(value: Any) -> dict[str, Any] | None:
+    """A zoo entry's ``normalize`` as ``VecNormalize`` keywords, or None for no normalisation.
+
+    rl-zoo3 ``eval``s a string; this parses only its one form, ``dict(key=literal, ...)``, so a config file cannot
+    run code.
+    """
+    if value is None or value is False:
+        return None
+    if value is True:
+        return {}
+    if isinstance(value, dict):
+        return dict(value)
+    if isinstance(value, str):
+        try:
+            call = ast.parse(value.strip(), mode="eval").body
+            if isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "dict" and not call.args:
+                if all(kw.arg is not None for kw in call.keywords):
+                    return {str(kw.arg): ast.literal_eval(kw.value) for kw in call.keywords}
+        except (SyntaxError, ValueError):
+            pass
+    raise ValueError(f"normalize must be a bool, a mapping or 'dict(key=value, ...)', got {value!r}")
 
 
 def learning_rate_from_config(value: Any) -> float | LinearSchedule:
