@@ -35,6 +35,8 @@ Cannon0-v0:
 # 100-139 (-1877 +- 69 against -2015 +- 140, p = 0.08; 1.5x and 2x at the full step, a third of it and the
 # quadratic RSM with reuse were not better) and confirmed on fresh seeds 140-179 (-1960 +- 143 against -2486 +- 467,
 # p = 0.03). peers.py's held-out seeds 10-49 with the entry before: -2077 +- 140.
+# peers.py's held-out seeds with this entry: -1937 +- 91 on 10-99 (ARS -2045 +- 87, overlapping) and -1884 +- 31 on
+# 1000-1399 (ARS -2039 +- 56, apart).
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
