@@ -93,18 +93,22 @@ Dart2-v0:
   step_rule: adaptive
   step_rule_kwargs: {target: 0.1}
 
-# The thesis file's entry: the adaptive rule only matched it here (6 seeds: best 5.03 m with lr 10,
-# target 0.2, scaled exploration, against 5.04 m for this decaying 20-std step on seeds 0-4).
+# Quadruped1's recipe: exploration 0.04, the adaptive rule at 5 stds with the exploration scaled alongside. Screened
+# on seeds 100-111 (5.25 +- 0.17 m against 4.95 +- 0.23 for the thesis file's decaying 20-std step, p = 0.03; at 10
+# stds worse) and confirmed on fresh seeds 112-131 (5.18 +- 0.21 m against 4.92 +- 0.12, p = 0.03). Before, on 6
+# seeds, the adaptive rule at exploration 0.01 had only matched the thesis file's entry (5.03 against 5.04 m).
 Quadruped0-v0:
   n_timesteps: 600
   policy: ConstantPolicy
   estimator: baseline
   n_trials: 30
-  exploration_std: 0.01
-  learning_rate: lin_20.0
+  exploration_std: 0.04
+  learning_rate: 5.0
   policy_kwargs:
     initial_mean: [0.2, 0.0, 0.0, 0.6, 0.0, 0.05, 0.0, 0.0, 0.0, -1.2, 0.1, 0.0, 0.2, 0.0, 0.0, 0.6, 0.0, -0.05, 0.0, 0.0,
       0.0, -1.2, -0.1, 0.0]
+  step_rule: adaptive
+  step_rule_kwargs: {target: 0.2, scale_exploration: true}
 
 # One draw per trial (the same plan in all 10 segments) instead of one per segment, exploration 0.02. Measured
 # (seeds 100-105, 400 trials, benchmarks/sensor_memory.py): final 4.93 +- 0.35 m (worst 4.51), against 4.74 +- 0.62 m
