@@ -66,6 +66,9 @@ Dart0-v0:
 # The exploration stays fixed: shrinking it under the actuator noise stalls the noisy gradient.
 # Seeds 100-119: decaying steps (lin_4, lin_6), target 0.3 and mirrored pairs all end within 2 % of this entry
 # (-0.00136 to -0.00139 against -0.00137, p > 0.6).
+# Also within noise or worse on seeds 100-119: sensor memory 10 (with target 0.3, lr 2 or quadratic features:
+# -0.00139 to -0.00147), exploration 0.02 at half the step (-0.00151, with memory -0.00159), and target 0 or
+# below (-0.0022 to -0.0086: the step stops shrinking near the optimum).
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
@@ -159,6 +162,8 @@ Quadruped2-v0:
 # unmirrored (no significant difference; a second-order response surface 3.21, sensor memory with quadratic foot-force
 # features 2.83 on seeds 100-105). Held-out seeds 10-49 (200 fresh episodes): 3.31 +- 0.12 m. Quadruped1's recipe
 # (exploration 0.04, lr 5, scaled exploration) did worse on seeds 100-111: 3.23 against 3.48 m (p = 0.08).
+# Held-out seeds 10-169: 3.36 +- 0.05 m against ARS's 3.17 +- 0.04 (apart). Sensor memory with linear features did
+# worse on seeds 100-119 (memory 10: 3.19 against 3.51 m, p = 0.055; memory 5, 12 seeds: 3.30).
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy
