@@ -118,13 +118,17 @@ SUBSETS = [list(c) for k in range(1, len(METHODS) + 1) for c in itertools.combin
 @pytest.mark.parametrize("methods", SUBSETS, ids="-".join)
 def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods):
     """Issue #17: the report (summary, task tables, plots) works for every non-empty ``--methods``; a column not run
-    is ``n/a`` and every other column has a score. Quadruped0's fast entries all equal the thesis's (no ``fast:`` rows).
-    The plots are drawn for the single methods and all six (drawing is most of the time), else only touched."""
+    is ``n/a`` and every other column has a score. On Quadruped0 the fast profile changed only reinforce's entry, so
+    with ``rsm`` its column is the best of ``fast:reinforce`` and the two shared thesis entries, shown as "= thesis"
+    when that is also the thesis column's best. The plots are drawn for the single methods and all six (drawing is
+    most of the time), else only touched."""
     tasks = ["Cannon0-v0", "Quadruped0-v0"]
     if 1 < len(methods) < len(METHODS):
         monkeypatch.setattr(peers, "plot_task", lambda task, groups, path: path.write_bytes(b"-"))
-    (tmp_path / "peers_raw.json").write_text(json.dumps(_synthetic_raw(tasks, methods)))
+    raw = _synthetic_raw(tasks, methods)
+    (tmp_path / "peers_raw.json").write_text(json.dumps(raw))
     peers.main(["--report-only", "--out", str(tmp_path)])
+    finals = {label: peers.final_mean(g) for label, g in peers.group_runs(raw)["Quadruped0-v0"].items()}
     text = (tmp_path / "peers.md").read_text()
     for task in tasks:
         assert f"### {task} (budget 20 trials" in text
@@ -135,16 +139,21 @@ def test_report_only_for_every_subset_of_methods(tmp_path, monkeypatch, methods)
             if method not in methods:
                 assert cell == "n/a", (method, row)
             elif method == "fast" and "rsm" in methods and task == "Quadruped0-v0":
-                assert cell == "= thesis", row
+                best_fast = max(("fast:reinforce", "rsm:rsm", "rsm:natural_pg"), key=finals.__getitem__)
+                best_thesis = max((label for label in finals if label.startswith("rsm:")), key=finals.__getitem__)
+                assert (cell == "= thesis") == (best_fast == best_thesis), row
+                assert cell == "= thesis" or cell.lstrip("*")[0] in "-0123456789", row
             else:
                 assert cell.lstrip("*")[0] in "-0123456789", (method, row)
         assert row.count("**") == 2  # one winner
 
 
 def test_fast_alone_plans_the_entries_it_shares_with_the_thesis():
-    """Without ``rsm``, ``fast`` runs all three algorithms (on Quadruped0 its entries all equal the thesis's)."""
+    """Without ``rsm``, ``fast`` runs all three algorithms; with it, only the entries it changed (on Quadruped0 the
+    fast profile changed reinforce's and kept the thesis's rsm and natural_pg entries)."""
     assert [j.label for j in peers.plan_jobs(["Quadruped0-v0"], 1, ["fast"])] == [f"fast:{a}" for a in peers.RSM_ALGOS]
-    assert [j.label for j in peers.plan_jobs(["Quadruped0-v0"], 1, ["fast", "rsm"])] == [f"rsm:{a}" for a in peers.RSM_ALGOS]
+    with_thesis = [j.label for j in peers.plan_jobs(["Quadruped0-v0"], 1, ["fast", "rsm"])]
+    assert with_thesis == [f"rsm:{a}" for a in peers.RSM_ALGOS] + ["fast:reinforce"]
     groups = peers.group_runs(_synthetic_raw(["Quadruped0-v0"], ["rsm"]))
     row = peers.summary_table(["Quadruped0-v0"], groups, ["rsm"]).splitlines()[2]
     assert row.split("|")[2].strip() == "n/a"  # rsm alone: no fast column, though its entries are the same
