@@ -162,7 +162,7 @@ Quadruped2-v0:
 # unmirrored (no significant difference; a second-order response surface 3.21, sensor memory with quadratic foot-force
 # features 2.83 on seeds 100-105). Held-out seeds 10-49 (200 fresh episodes): 3.31 +- 0.12 m. Quadruped1's recipe
 # (exploration 0.04, lr 5, scaled exploration) did worse on seeds 100-111: 3.23 against 3.48 m (p = 0.08).
-# Held-out seeds 10-169: 3.36 +- 0.05 m against ARS's 3.17 +- 0.04 (apart). Sensor memory with linear features did
+# Held-out seeds 10-99 and 120-169: 3.34 +- 0.06 m against ARS's 3.18 +- 0.04 (apart). Sensor memory with linear features did
 # worse on seeds 100-119 (memory 10: 3.19 against 3.51 m, p = 0.055; memory 5, 12 seeds: 3.30).
 Quadruped3-v0:
   n_timesteps: 4000
