@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import inspect
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,7 +31,7 @@ import numpy as np
 
 from sb3_rsm import ALGOS
 from sb3_rsm.experiments.registry import Cell
-from sb3_rsm.zoo import CONFIG_DIR, learning_rate_from_config, load_config  # CONFIG_DIR: zoo_configs/<algo>.yml
+from sb3_rsm.zoo import CONFIG_DIR, config_value, learning_rate_from_config, load_config  # CONFIG_DIR: zoo_configs/<algo>.yml
 
 __all__ = ["CONFIG_DIR", "OVERRIDES_KEY", "STEP_RULES", "ResolvedConfig", "algo_for", "config_dir_for", "resolve"]
 
@@ -126,18 +125,6 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _evaluate(text: Any, what: str) -> Any:
-    """rl-zoo3 writes ``policy_kwargs`` as Python text (``"dict(initial_mean=[35, 90])"``)."""
-    if not isinstance(text, str):
-        return text
-    import envs  # lets a config name envs.dart.DEFAULT_KNOTS and the like
-
-    try:
-        return eval(text, {"__builtins__": {}, "dict": dict, "list": list, "np": np, "envs": envs, "math": math})
-    except Exception as exc:  # a config error should name the key, not crash the sweep
-        raise ValueError(f"{what}: cannot evaluate {text!r}: {exc}") from exc
-
-
 def resolve(cell: Cell, config_dir: Path | None = None) -> ResolvedConfig:
     """The hyperparameters of ``cell`` (see the module docstring).
 
@@ -149,14 +136,14 @@ def resolve(cell: Cell, config_dir: Path | None = None) -> ResolvedConfig:
     algo = algo_for(cell.estimator)
     entry, source = _zoo_entry(algo, cell.task.env_id, config_dir, cell.estimator)
     notes: list[str] = []
-    env_kwargs = dict(_evaluate(entry.pop("env_kwargs", None), "env_kwargs") or {})
+    env_kwargs = dict(config_value(entry.pop("env_kwargs", None), "env_kwargs") or {})
     accepted = set(inspect.signature(ALGOS[algo].__init__).parameters) - _RUNNER_KEYS - _PROTOCOL_KEYS
     kwargs: dict[str, Any] = {}
     for key, value in entry.items():
         if key in _PROTOCOL_KEYS:
             continue  # fixed by the figure's protocol
         if key in accepted:
-            kwargs[key] = _evaluate(value, key) if key == "policy_kwargs" else value
+            kwargs[key] = config_value(value, key) if key == "policy_kwargs" else value
         else:
             notes.append(f"ignored {key}={value!r}")
     missing = [key for key in _REQUIRED if key not in kwargs]

@@ -50,6 +50,7 @@ __all__ = [
     "PROFILES",
     "SCRIPTS",
     "config_file",
+    "config_value",
     "learning_rate_from_config",
     "load_config",
     "main",
@@ -155,20 +156,19 @@ def model_from_config(algo: str, env_id: str, profile: str = "thesis", seed: int
 def vec_env_from_config(env_id: str, entry: dict[str, Any], seed: int | None = None) -> VecEnv:
     """The vectorised environment of a zoo entry, as rl-zoo3 builds it; pops the keys it uses from ``entry``.
 
-    ``n_envs`` (default 1) and ``env_kwargs`` go to ``make_vec_env``; ``frame_stack: N`` adds ``VecFrameStack``;
-    ``normalize`` (``true``, a mapping, or rl-zoo3's string ``"dict(norm_obs=True, norm_reward=False)"``) adds
-    ``VecNormalize`` with those keywords. Other rl-zoo3 keys (``env_wrapper``, ``callback``, ...) are refused here
+    ``n_envs`` (default 1) and ``env_kwargs`` (a mapping or :func:`config_value` text) go to ``make_vec_env``;
+    ``frame_stack: N`` adds ``VecFrameStack``; ``normalize`` (``true``, a mapping, or rl-zoo3's text
+    ``"dict(norm_obs=True, norm_reward=False)"``) adds ``VecNormalize`` with those keywords. Other rl-zoo3 keys
+    (``env_wrapper``, ``callback``, ...) are refused here
     rather than silently dropped: only rl-zoo3's own ``train`` knows them.
     """
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
-    import envs  # noqa: F401  (registers the tasks)
-
     unsupported = sorted(set(entry) & _RL_ZOO_ONLY_KEYS)
     if unsupported:
         raise ValueError(f"{env_id}: zoo keys {unsupported} need rl-zoo3 (python -m sb3_rsm.zoo train)")
-    n_envs, env_kwargs = int(entry.pop("n_envs", 1)), entry.pop("env_kwargs", None)
+    n_envs, env_kwargs = int(entry.pop("n_envs", 1)), config_value(entry.pop("env_kwargs", None), "env_kwargs")
     frame_stack, normalize = entry.pop("frame_stack", None), entry.pop("normalize", False)
     env: VecEnv = make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs)
     if frame_stack:
@@ -179,26 +179,33 @@ def vec_env_from_config(env_id: str, entry: dict[str, Any], seed: int | None = N
     return env
 
 
-def normalize_kwargs_from_config(value: Any) -> dict[str, Any] | None:
-    """A zoo entry's ``normalize`` as ``VecNormalize`` keywords, or None for no normalisation.
+def config_value(value: Any, what: str) -> Any:
+    """A hyperparameter as rl-zoo3 writes it: a YAML value as it is, or its Python text ``"dict(key=literal, ...)"``.
 
-    rl-zoo3 ``eval``s a string; this parses only its one form, ``dict(key=literal, ...)``, so a config file cannot
-    run code.
+    rl-zoo3 ``eval``s such text; this parses that one form (keyword literals only), so a config file cannot run code.
     """
+    if not isinstance(value, str):
+        return value
+    try:
+        call = ast.parse(value.strip(), mode="eval").body
+        if isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "dict" and not call.args:
+            if all(kw.arg is not None for kw in call.keywords):
+                return {str(kw.arg): ast.literal_eval(kw.value) for kw in call.keywords}
+    except (SyntaxError, ValueError):
+        pass
+    raise ValueError(f"{what} must be a YAML value or 'dict(key=literal, ...)', got {value!r}")
+
+
+def normalize_kwargs_from_config(value: Any) -> dict[str, Any] | None:
+    """A zoo entry's ``normalize`` (a bool, a mapping or its :func:`config_value` text) as ``VecNormalize`` keywords,
+    or None for no normalisation."""
+    value = config_value(value, "normalize")
     if value is None or value is False:
         return None
     if value is True:
         return {}
     if isinstance(value, dict):
         return dict(value)
-    if isinstance(value, str):
-        try:
-            call = ast.parse(value.strip(), mode="eval").body
-            if isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and call.func.id == "dict" and not call.args:
-                if all(kw.arg is not None for kw in call.keywords):
-                    return {str(kw.arg): ast.literal_eval(kw.value) for kw in call.keywords}
-        except (SyntaxError, ValueError):
-            pass
     raise ValueError(f"normalize must be a bool, a mapping or 'dict(key=value, ...)', got {value!r}")
 
 
