@@ -97,6 +97,11 @@ OPEN_LOOP_TASKS = (
 MULTI_DECISION = ("Quadruped1-v0", "Quadruped3-v0")  # a new plan every 0.3 s segment (10 per trial)
 THESIS_TASKS = (*OPEN_LOOP_TASKS, *MULTI_DECISION)
 ALL_TASKS = (*THESIS_TASKS, "Swimmer-v5")
+OPT_IN_TASKS = ("Hopper-v5",)  # only when --tasks names them (the ARS paper's task; about 10 min per run)
+LINEAR_TASKS = ("Swimmer-v5", "Hopper-v5")  # linear policies u = W obs (no bias), not open-loop plans
+# the policy acts on VecNormalize'd observations: a snapshot is the vector [W, observation mean, observation variance]
+NORMALIZED_TASKS = ("Hopper-v5",)
+EPISODE_BUDGETS = {"Hopper-v5": 2000}  # episodes of varying length: the budget counts episodes, not steps
 QUICK_TASKS = ("Cannon0-v0", "Cannon1-v0", "Dart0-v0")
 NOISY = {"Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"}
 RSM_ALGOS = ("reinforce", "rsm", "natural_pg")
@@ -111,7 +116,10 @@ CMA_GRID = [dict(sigma0=s) for s in (1.0, 3.0)]
 PPO_GRID = [dict(learning_rate=lr) for lr in (0.01, 0.03, 0.1)]
 SWIMMER_ARS_GRID = [dict(learning_rate=0.02, delta_std=0.01), dict(learning_rate=0.02, delta_std=0.05)]
 SWIMMER_CMA_GRID = [dict(sigma0=0.1), dict(sigma0=0.3)]
-SWIMMER_EVAL_EPISODES = 5
+# rl-zoo3's Hopper settings for ARS (the ARS paper's): 8 directions, the best 4, alive bonus cancelled
+HOPPER_ARS = dict(n_delta=8, n_top=4, alive_bonus_offset=-1)
+HOPPER_ARS_GRID = [dict(learning_rate=0.01, delta_std=0.025)]
+LINEAR_EVAL_EPISODES = 5  # random initial states
 # BO's box half-widths (in exploration stds around the initial plan, clipped to the action space): on both cannons
 # +-30 deg x +-60 m/s and +-60 deg x +-120 m/s (Cannon1's std is Cannon0's / sqrt(10)); on the darts +-0.1 and
 # +-0.3 rad per knot; on the quadrupeds +-0.25 and +-0.6 rad per joint (TuRBO, see _run_bo)
@@ -147,12 +155,23 @@ def zoo_config(algo: str, env_id: str, profile: str = "thesis") -> dict[str, Any
 
 def steps_per_trial(env_id: str) -> int:
     """Environment steps per trial: Swimmer's 1000, the multi-decision quadrupeds' 10 segments, else 1."""
+    if env_id in EPISODE_BUDGETS:
+        raise ValueError(f"{env_id}'s episodes vary in length: count its trials, not its steps")
     return 1000 if env_id.startswith("Swimmer") else (10 if env_id in MULTI_DECISION else 1)
 
 
 def budget(env_id: str) -> int:
-    """Trials per run: the zoo config's n_timesteps in episodes (the same for the three algorithms' files)."""
+    """Trials per run: the zoo config's n_timesteps in episodes (the same for the three algorithms' files), or
+    ``EPISODE_BUDGETS``'s."""
+    if env_id in EPISODE_BUDGETS:
+        return EPISODE_BUDGETS[env_id]
     return int(float(zoo_config("natural_pg", env_id)["n_timesteps"])) // steps_per_trial(env_id)
+
+
+def normalized_snapshot(weights: np.ndarray, vec_env: Any) -> np.ndarray:
+    """A linear policy on normalised observations as one vector: [W, observation mean, observation variance]."""
+    rms = vec_env.obs_rms
+    return np.concatenate([np.asarray(weights, dtype=np.float64).ravel(), rms.mean, rms.var])
 
 
 def task_info(env_id: str) -> dict[str, Any]:
@@ -179,7 +198,8 @@ class Evaluator:
         import envs  # noqa: F401
 
         self.env_id = env_id
-        self.linear = env_id.startswith("Swimmer")
+        self.linear = env_id in LINEAR_TASKS
+        self.normalized = env_id in NORMALIZED_TASKS
         if env_id.startswith("Cannon"):
             from envs.cannon import SIGMA_E, expected_score, total_noise_cov
 
@@ -192,7 +212,7 @@ class Evaluator:
             return
         self.exact = self.thesis = None
         self.env = gym.make(env_id)
-        self.n_episodes = SWIMMER_EVAL_EPISODES if self.linear else (20 if env_id in NOISY else 1)
+        self.n_episodes = LINEAR_EVAL_EPISODES if self.linear else (20 if env_id in NOISY else 1)
 
     def __call__(self, theta: np.ndarray, n_episodes: int | None = None, first_seed: int = EVAL_SEED) -> float:
         """The score of ``theta``: exact on the cannon, else the mean of ``n_episodes`` (default the task's)
@@ -200,16 +220,25 @@ class Evaluator:
         if self.exact is not None:
             return self.exact(theta)
         n = self.n_episodes if n_episodes is None else n_episodes
-        return float(np.mean([episode_return(self.env, theta, self.linear, first_seed + i) for i in range(n)]))
+        obs_stats = None
+        if self.normalized:  # [W, mean, var] (normalized_snapshot)
+            n_obs = self.env.observation_space.shape[0]
+            theta, mean, var = np.split(np.asarray(theta, dtype=np.float64), [-2 * n_obs, -n_obs])
+            obs_stats = (mean, var)
+        return float(np.mean([episode_return(self.env, theta, self.linear, first_seed + i, obs_stats) for i in range(n)]))
 
 
-def episode_return(env: Any, theta: np.ndarray, linear: bool, seed: int | None = None) -> float:
+def episode_return(
+    env: Any, theta: np.ndarray, linear: bool, seed: int | None = None, obs_stats: tuple | None = None
+) -> float:
     """Undiscounted return of one episode of the plan ``theta`` (or the linear policy ``theta @ obs``), clipped to
-    the action space."""
+    the action space; ``obs_stats`` = (mean, var): the policy sees observations normalised as VecNormalize does."""
     low, high = env.action_space.low, env.action_space.high
     obs, _ = env.reset(seed=seed)
     total, done = 0.0, False
     while not done:
+        if obs_stats is not None:  # VecNormalize's defaults: epsilon 1e-8, clip_obs 10
+            obs = np.clip((obs - obs_stats[0]) / np.sqrt(obs_stats[1] + 1e-8), -10.0, 10.0)
         act = np.asarray(theta).reshape(low.size, -1) @ obs if linear else theta
         obs, r, term, trunc, _ = env.step(np.clip(act, low, high).astype(np.float32))
         total += float(r)
@@ -267,15 +296,16 @@ class Job:
         )
 
 
-def _snapshot_callback(snaps: list, get_mean, per_trial: int):
+def _snapshot_callback(snaps: list, get_mean, trials_of, stop_at: int | None = None):
+    """Snapshots (trials so far, policy) at every rollout's start; with ``stop_at``, ends learning there."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Snap(BaseCallback):
         def _on_rollout_start(self) -> None:
-            snaps.append((self.model.num_timesteps // per_trial, get_mean(self.model)))
+            snaps.append((trials_of(self.model), get_mean(self.model)))
 
         def _on_step(self) -> bool:
-            return True
+            return stop_at is None or trials_of(self.model) < stop_at
 
     return Snap()
 
@@ -285,9 +315,17 @@ def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
 
     profile, algo = job.method.split(":", 1)
     model, _ = model_from_config(algo, job.task, "thesis" if profile == "rsm" else profile, seed=job.seed, verbose=0)
-    per = steps_per_trial(job.task)
-    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, lambda m: m.policy.mean, per))
-    snaps.append((model.num_timesteps // per, model.policy.mean))
+    if job.task in NORMALIZED_TASKS:
+        get_mean = lambda m: normalized_snapshot(m.policy.mean, m.get_vec_normalize_env())  # noqa: E731
+    else:
+        get_mean = lambda m: m.policy.mean  # noqa: E731
+    if job.task in EPISODE_BUDGETS:  # the trials of the updates so far; a rollout cut short by the stop is dropped
+        trials_of, steps, stop_at = (lambda m: m._n_trials_total), 10**12, n_trials_budget
+    else:
+        per = steps_per_trial(job.task)
+        trials_of, steps, stop_at = (lambda m: m.num_timesteps // per), n_trials_budget * per, None
+    model.learn(steps, callback=_snapshot_callback(snaps, get_mean, trials_of, stop_at))
+    snaps.append((trials_of(model), get_mean(model)))
     model.env.close()
 
 
@@ -298,6 +336,9 @@ def _run_ars(job: Job, n_trials_budget: int, snaps: list) -> None:
 
     import envs  # noqa: F401
 
+    if job.task in NORMALIZED_TASKS:
+        _run_ars_normalized(job, n_trials_budget, snaps)
+        return
     per = steps_per_trial(job.task)
     if job.task.startswith("Swimmer"):
         env = make_vec_env(job.task, n_envs=1, seed=job.seed)
@@ -315,8 +356,27 @@ def _run_ars(job: Job, n_trials_budget: int, snaps: list) -> None:
         model.policy.load_from_vector(z0.astype(np.float32))
         model.weights = th.as_tensor(z0, dtype=model.weights.dtype, device=model.device)
         get_mean = lambda m: m.policy.parameters_to_vector().astype(np.float64) * std  # noqa: E731
-    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, per))
+    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, lambda m: m.num_timesteps // per))
     snaps.append((model.num_timesteps // per, get_mean(model)))
+    env.close()
+
+
+def _run_ars_normalized(job: Job, n_episodes_budget: int, snaps: list) -> None:
+    """ARS as rl-zoo3 runs it on Hopper: ``VecNormalize`` observations, one ``learn`` call per update (2 n_delta
+    episodes), since ARS's learn loop counts steps and does not stop on a callback's ``False``."""
+    from sb3_contrib import ARS
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    env = VecNormalize(make_vec_env(job.task, n_envs=1, seed=job.seed), norm_reward=False)
+    model = ARS("LinearPolicy", env, seed=job.seed, verbose=0, **HOPPER_ARS, **job.config)
+    per_update, used = 2 * model.n_delta, 0
+    snap = lambda: normalized_snapshot(model.policy.parameters_to_vector(), env)  # noqa: E731
+    snaps.append((0, snap()))
+    while used + per_update <= n_episodes_budget:
+        model.learn(1, reset_num_timesteps=False)  # one update
+        used += per_update
+        snaps.append((used, snap()))
     env.close()
 
 
@@ -356,7 +416,7 @@ def _run_ppo(job: Job, n_trials_budget: int, snaps: list) -> None:
         box = m.action_space
         return np.clip(z, box.low, box.high) * std  # PPO clips its actions to the box
 
-    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, per))
+    model.learn(n_trials_budget * per, callback=_snapshot_callback(snaps, get_mean, lambda m: m.num_timesteps // per))
     snaps.append((model.num_timesteps // per, get_mean(model)))
     env.close()
 
@@ -369,7 +429,7 @@ def _run_cma(job: Job, n_trials_budget: int, snaps: list) -> None:
 
     env = gym.make(job.task)
     low = env.action_space.low
-    linear = job.task.startswith("Swimmer")
+    linear = job.task in LINEAR_TASKS
     if linear:
         n_obs = env.observation_space.shape[0]
         x0, stds = np.zeros(n_obs * low.size), None
@@ -606,12 +666,19 @@ def plan_jobs(
     """Every (task, method, grid point, seed) with seeds ``first_seed .. first_seed + seeds - 1``; ``grid="first"``
     keeps only each peer's first grid point, ``labels`` only the configurations with these labels (say the best
     of each method, selected on other seeds); ``final_episodes`` applies to the tasks whose score is an average
-    over episodes (the noisy ones, Swimmer)."""
+    over episodes (the noisy ones, the linear-policy tasks). On ``OPT_IN_TASKS`` only ARS and the sb3-rsm entries
+    that exist run (Hopper: ``fast:reinforce``)."""
     cut = (lambda g: g[:1]) if grid == "first" else (lambda g: g)
     jobs = []
     for task in tasks:
+        if task in OPT_IN_TASKS:
+            specs = [(f"fast:{a}", {}) for a in RSM_ALGOS if "fast" in methods and has_entry(a, task, "fast")]
+            specs += [("ars", c) for c in cut(HOPPER_ARS_GRID) if "ars" in methods]
+            seed_range = range(first_seed, first_seed + seeds)
+            jobs += [Job(task, m, c, s, final_episodes=final_episodes) for m, c in specs for s in seed_range]
+            continue
         swimmer = task.startswith("Swimmer")
-        specs: list[tuple[str, dict]] = []
+        specs = []
         if "rsm" in methods:
             specs += [(f"rsm:{a}", {}) for a in RSM_ALGOS]
         if "fast" in methods:  # (with rsm, an entry the fast profile left as the thesis's would only repeat its row)
@@ -637,7 +704,16 @@ def plan_jobs(
             raise ValueError(f"--labels: no planned configuration is labelled {sorted(unknown)}")
         jobs = [j for j in jobs if j.label in labels]
     # slow ones first so the pool's tail is short
-    return sorted(jobs, key=lambda j: (j.task.startswith(("Swimmer", "Quadruped")), j.task.startswith("Dart")), reverse=True)
+    slow = ("Hopper", "Swimmer", "Quadruped")
+    return sorted(jobs, key=lambda j: (j.task.startswith(slow), j.task.startswith("Dart")), reverse=True)
+
+
+def has_entry(algo: str, env_id: str, profile: str) -> bool:
+    try:
+        zoo_config(algo, env_id, profile)
+    except KeyError:
+        return False
+    return True
 
 
 def ci95(x: np.ndarray) -> tuple[float, float]:

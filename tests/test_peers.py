@@ -239,3 +239,36 @@ def test_join_merges_disjoint_seed_blocks_and_refuses_a_seed_twice(tmp_path):
         peers.join_runs([first, first])
     with pytest.raises(SystemExit):
         peers.main(["--join", str(first), "--out", str(both)])
+
+
+def test_hopper_counts_episodes_and_scores_the_policy_on_its_own_normalisation():
+    """The opt-in Hopper task: both runners stop at the episode budget, and the Evaluator's normalisation of a
+    snapshot [W, mean, var] is VecNormalize's (the same episode through the trained model and its frozen stats)."""
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from sb3_rsm.zoo import model_from_config
+
+    jobs = peers.plan_jobs(["Hopper-v5"], 1, ["fast", "rsm", "ars", "cma", "ppo"])
+    assert sorted(j.label for j in jobs) == ["ars(learning_rate=0.01, delta_std=0.025)", "fast:reinforce"]
+    assert "Hopper-v5" not in peers.ALL_TASKS  # opt-in: the default run stays the thesis's tasks
+    n_obs, n_act = 11, 3
+    for job in jobs:
+        job.budget = 32
+        result = peers.run_job(job)
+        assert result["error"] is None and result["trials_used"] == 32, result
+        assert len(result["final_theta"]) == n_obs * n_act + 2 * n_obs
+
+    model, _ = model_from_config("reinforce", "Hopper-v5", "fast", seed=3, n_trials=4)
+    model.learn(10**9, callback=peers._snapshot_callback([], lambda m: None, lambda m: m._n_trials_total, 8))
+    assert model._n_trials_total == 8
+    snapshot = peers.normalized_snapshot(model.policy.mean, model.get_vec_normalize_env())
+    frozen = VecNormalize(DummyVecEnv([lambda: gym.make("Hopper-v5")]), training=False, norm_reward=False)
+    frozen.obs_rms = model.get_vec_normalize_env().obs_rms.copy()
+    frozen.seed(peers.EVAL_SEED)
+    obs, total, done = frozen.reset(), 0.0, False
+    while not done:
+        action, _ = model.predict(obs, deterministic=True)
+        obs, reward, dones, _ = frozen.step(action)
+        total, done = total + float(reward[0]), bool(dones[0])
+    assert peers.Evaluator("Hopper-v5")(snapshot, 1) == pytest.approx(total, rel=1e-4)

@@ -37,6 +37,8 @@ THESIS_PROTOCOL = {"Cannon": (5, 30), "Dart": (12, 30), "Quadruped0": (30, 20), 
 THESIS_PROTOCOL |= {"Quadruped1": (20, 20), "Quadruped3": (20, 20)}
 THESIS_TASKS = set(envs.TASK_IDS)
 GYMNASIUM_TASKS = {"Pendulum-v1", "Swimmer-v5"}
+# entries only where they were measured (Hopper-v5: fast REINFORCE, benchmarks/peers.py --tasks Hopper-v5)
+OPTIONAL_TASKS = {("fast", "reinforce", "Hopper-v5")}
 
 # Keys rl-zoo3 consumes itself; everything else goes to the algorithm's constructor
 ZOO_KEYS = {"n_timesteps", "n_envs", "normalize", "env_kwargs", "env_wrapper", "vec_env_wrapper", "frame_stack"}
@@ -77,7 +79,8 @@ def test_config_entries_are_valid(algo, profile):
     cls = ALGOS[algo]
     constructor = set(inspect.signature(EpisodicPolicyGradient.__init__).parameters) - {"self"}
     config = _configs(profile)[algo]
-    assert set(config) == THESIS_TASKS | GYMNASIUM_TASKS
+    optional = {env_id for p, a, env_id in OPTIONAL_TASKS if (p, a) == (profile, algo)}
+    assert set(config) == THESIS_TASKS | GYMNASIUM_TASKS | optional
     for env_id, entry in config.items():
         assert env_id in gym.registry, env_id
         unknown = set(entry) - constructor - ZOO_KEYS

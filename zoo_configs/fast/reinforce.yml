@@ -185,3 +185,20 @@ Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: baseline, 
 # not tuned for this profile: the thesis file's entry
 Swimmer-v5: {n_timesteps: 500000.0, n_envs: 4, policy: LinearPolicy, estimator: baseline, n_trials: 8, exploration_std: 0.1,
   learning_rate: 1.0}
+
+# Beyond the thesis's tasks (issue #14's stretch): the ARS paper's Hopper with a linear policy u = W obs on
+# VecNormalize'd observations, as rl-zoo3 runs ARS there. Training drops the alive bonus (healthy_reward 0, as ARS's
+# alive_bonus_offset -1 does), so that standing still is not a local optimum; scores are the true reward.
+# benchmarks/peers.py --tasks Hopper-v5 counts 2000 episodes; n_timesteps is about that once the policy hops.
+# Picked on tuning seeds 100-104 (sb3-rsm, 2000 episodes each; see README): a normalized step of 2 exploration stds
+# (0.5 stayed near standing, 148 on seed 100; the adaptive rule at exploration 0.05: 125).
+Hopper-v5:
+  n_timesteps: !!float 1e6
+  policy: LinearPolicy
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_kwargs: {healthy_reward: 0.0}
+  estimator: baseline
+  n_trials: 16
+  exploration_std: 0.025
+  learning_rate: 2.0
+  step_rule: normalized
