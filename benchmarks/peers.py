@@ -57,6 +57,14 @@ settings: n_delta = n_top = 1, learning_rate 0.02, delta_std 0.01, plus a small 
 weights (x0 = 0, sigma0 from a grid). PPO is omitted there (its zoo run is 1e6 steps of an MLP, not a linear
 policy, and would dominate the benchmark's wall time).
 
+Hopper-v5 (opt-in: only when ``--tasks`` names it; issue #14's stretch, the ARS paper's task): 2000 episodes,
+counted as episodes because their length varies, for ``fast:reinforce`` (its zoo entry) and ARS with rl-zoo3's Hopper
+settings (8 directions, the best 4, step 0.01, noise 0.025, ``alive_bonus_offset=-1``). Both use linear policies on
+``VecNormalize``d observations and train without the alive bonus (sb3-rsm through ``healthy_reward=0``). A snapshot is
+[W, observation mean, observation variance], and the Evaluator normalises as ``VecNormalize`` does. Scores are the
+true reward on 5 episodes (the curve) and ``--final-episodes`` fresh ones. ARS runs one ``learn`` call per update (16
+episodes), since its loop counts steps; sb3-rsm stops through the callback. CMA-ES, PPO and BO are not offered there.
+
 Usage::
 
     python benchmarks/peers.py --quick                       # cannon + Dart0, 3 seeds, a few minutes

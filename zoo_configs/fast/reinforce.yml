@@ -190,8 +190,10 @@ Swimmer-v5: {n_timesteps: 500000.0, n_envs: 4, policy: LinearPolicy, estimator: 
 # VecNormalize'd observations, as rl-zoo3 runs ARS there. Training drops the alive bonus (healthy_reward 0, as ARS's
 # alive_bonus_offset -1 does), so that standing still is not a local optimum; scores are the true reward.
 # benchmarks/peers.py --tasks Hopper-v5 counts 2000 episodes; n_timesteps is about that once the policy hops.
-# Picked on tuning seeds 100-104 (sb3-rsm, 2000 episodes each; see README): a normalized step of 2 exploration stds
-# (0.5 stayed near standing, 148 on seed 100; the adaptive rule at exploration 0.05: 125).
+# Picked on seed 100 among three settings (2000 episodes, final mean on 5 episodes of the true reward): a normalized
+# step of 2 exploration stds gave 3045; a step of 0.5 stayed near standing (148), the adaptive rule at exploration
+# 0.05 too (125). On tuning seeds 100-104 this entry ends at 3045, 214, 2800, 280, 2881: it hops or it stands, as
+# ARS with rl-zoo3's settings does there (199, 1518, 315, 3048, 3078).
 Hopper-v5:
   n_timesteps: !!float 1e6
   policy: LinearPolicy
