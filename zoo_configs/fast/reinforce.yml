@@ -182,9 +182,19 @@ Quadruped3-v0:
 # not tuned for this profile: the thesis file's entry
 Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: baseline, n_trials: 16, exploration_std: 0.5, learning_rate: lin_2.0}
 
-# not tuned for this profile: the thesis file's entry
-Swimmer-v5: {n_timesteps: 500000.0, n_envs: 4, policy: LinearPolicy, estimator: baseline, n_trials: 8, exploration_std: 0.1,
-  learning_rate: 1.0}
+# Mirrored pairs (4 perturbations, each run with both signs, as ARS does) on the thesis file's settings. Final policy mean
+# on 5 episodes (benchmarks/sensor_memory.py): screened on seeds 100-103 (354.9 against 349.9, higher on all four;
+# the adaptive rule at target 0.2 gave 329, two of its runs ending at 329 and 284) and confirmed on fresh seeds 104-109
+# (355.2 +- 1.8 against 352.6 +- 2.3, p < 0.05).
+Swimmer-v5:
+  n_timesteps: 500000.0
+  n_envs: 4
+  policy: LinearPolicy
+  estimator: baseline
+  mirrored: true
+  n_trials: 8
+  exploration_std: 0.1
+  learning_rate: 1.0
 
 # Beyond the thesis's tasks (issue #14's stretch): the ARS paper's Hopper with a linear policy u = W obs on
 # VecNormalize'd observations, as rl-zoo3 runs ARS there. Training drops the alive bonus (healthy_reward 0, as ARS's
