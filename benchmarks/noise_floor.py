@@ -69,10 +69,9 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     seeds = range(*args.seeds)
     overrides = json.loads(args.set)
+    jobs = [(args.task, args.algo, s, args.budgets, args.episodes, overrides) for s in seeds]
     with ProcessPoolExecutor(args.workers) as pool:
-        rows = list(
-            pool.map(run, *zip(*[(args.task, args.algo, s, args.budgets, args.episodes, overrides) for s in seeds], strict=True))
-        )
+        rows = list(pool.map(run, *zip(*jobs, strict=True)))
     print(f"{args.task}, fast {args.algo} {overrides or ''}: final policy mean after 1..{args.budgets} budgets")
     print("| seed | " + " | ".join(f"x{k + 1}" for k in range(args.budgets)) + " | distance (stds) |")
     print("|---" * (args.budgets + 2) + "|")
