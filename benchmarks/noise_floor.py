@@ -21,36 +21,28 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import FINAL_SEED, Evaluator
+from peers import FINAL_SEED, Evaluator, _snapshot_callback
 
 AVERAGED = (3, 5, 10)
 
 
 def run(task: str, algo: str, seed: int, budgets: int, episodes: int, overrides: dict[str, Any]) -> dict[str, Any]:
     import torch as th
-    from stable_baselines3.common.callbacks import BaseCallback
 
     from sb3_rsm.zoo import model_from_config
 
     th.set_num_threads(1)
-    means: list[np.ndarray] = []
-
-    class Iterates(BaseCallback):
-        def _on_rollout_start(self) -> None:
-            means.append(self.model.policy.mean)
-
-        def _on_step(self) -> bool:
-            return True
-
+    snaps: list[tuple[int, np.ndarray]] = []  # (steps so far, policy mean) at each rollout's start, as in peers.py
+    iterates = _snapshot_callback(snaps, lambda m: m.policy.mean, lambda m: m.num_timesteps)
     model, n_timesteps = model_from_config(algo, task, "fast", seed=seed, verbose=0, **overrides)
     evaluate = Evaluator(task)
     start = model.policy.mean
     finals, averaged = [], {}
     for k in range(budgets):
-        model.learn(n_timesteps, callback=Iterates(), reset_num_timesteps=k == 0)
-        means.append(model.policy.mean)
+        model.learn(n_timesteps, callback=iterates, reset_num_timesteps=k == 0)
         finals.append(evaluate(model.policy.mean, episodes, FINAL_SEED))
         if k == 0:
+            means = [theta for _, theta in snaps[1:]] + [model.policy.mean]  # the iterates after each update
             averaged = {m: evaluate(np.mean(means[-m:], axis=0), episodes, FINAL_SEED) for m in AVERAGED}
     distance = float(np.linalg.norm((model.policy.mean - start) / model.policy.exploration_std))
     model.env.close()
