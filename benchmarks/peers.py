@@ -328,7 +328,7 @@ def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
     else:
         get_mean = lambda m: m.policy.mean  # noqa: E731
     if job.task in EPISODE_BUDGETS:  # the trials of the updates so far; a rollout cut short by the stop is dropped
-        trials_of, steps, stop_at = (lambda m: m._n_trials_total), 10**12, n_trials_budget
+        trials_of, steps, stop_at = (lambda m: m.num_trials), 10**12, n_trials_budget
     else:
         per = steps_per_trial(job.task)
         trials_of, steps, stop_at = (lambda m: m.num_timesteps // per), n_trials_budget * per, None

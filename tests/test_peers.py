@@ -260,8 +260,8 @@ def test_hopper_counts_episodes_and_scores_the_policy_on_its_own_normalisation()
         assert len(result["final_theta"]) == n_obs * n_act + 2 * n_obs
 
     model, _ = model_from_config("reinforce", "Hopper-v5", "fast", seed=3, n_trials=4)
-    model.learn(10**9, callback=peers._snapshot_callback([], lambda m: None, lambda m: m._n_trials_total, 8))
-    assert model._n_trials_total == 8
+    model.learn(10**9, callback=peers._snapshot_callback([], lambda m: None, lambda m: m.num_trials, 8))
+    assert model.num_trials == 8
     snapshot = peers.normalized_snapshot(model.policy.mean, model.get_vec_normalize_env())
     frozen = VecNormalize(DummyVecEnv([lambda: gym.make("Hopper-v5")]), training=False, norm_reward=False)
     frozen.obs_rms = model.get_vec_normalize_env().obs_rms.copy()

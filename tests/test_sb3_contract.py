@@ -232,7 +232,7 @@ def test_save_load_keeps_the_state_and_learn_resumes(tmp_path, cls, setup):
     np.testing.assert_array_equal(loaded.policy.mean, first.policy.mean)
     np.testing.assert_array_equal(loaded.policy.exploration_std, first.policy.exploration_std)
     assert loaded._exploration_rng.bit_generator.state == first._exploration_rng.bit_generator.state
-    assert (loaded._n_updates, loaded._n_trials_total, loaded.num_timesteps) == (2, 2 * N_TRIALS, 2 * per)
+    assert (loaded._n_updates, loaded.num_trials, loaded.num_timesteps) == (2, 2 * N_TRIALS, 2 * per)
     assert (loaded.estimator, loaded.resample, loaded.n_trials) == (first.estimator, first.resample, N_TRIALS)
     resumed_psi: list[np.ndarray] = []
     loaded.learn(2 * per, callback=_Check(lambda m: resumed_psi.append(m.trial_buffer.arrays()[0])),

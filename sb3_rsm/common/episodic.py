@@ -221,6 +221,12 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
 
     # --- set-up --------------------------------------------------------------------------------
 
+    @property
+    def num_trials(self) -> int:
+        """The trials the updates so far have learnt from (saved with the model): the trial counterpart of
+        ``num_timesteps``, for budgets counted in trials. Trials of a rollout a callback cut short are not in it."""
+        return self._n_trials_total
+
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
         if self._exploration_rng is None:  # a loaded model keeps its saved generator
