@@ -69,6 +69,12 @@ Dart0-v0:
 # Also within noise or worse on seeds 100-119: sensor memory 10 (with target 0.3, lr 2 or quadratic features:
 # -0.00139 to -0.00147), exploration 0.02 at half the step (-0.00151, with memory -0.00159), and target 0 or
 # below (-0.0022 to -0.0086: the step stops shrinking near the optimum).
+# Re-screened on 400 episodes of a block no benchmark scores on. Seeds 100-139: decaying steps lin_1.5 to lin_4
+# (adaptive or normalized) and target 0.3 end at -0.00199 to -0.00206 against -0.00209 (paired p > 0.08); the best,
+# lin_2, did not hold on seeds 140-199 (-0.00322 against -0.00201: one run diverged). Seeds 100-119: memory 10,
+# mirrored pairs, rsm with the diagonal surface and natural_sensor with memory end at -0.00199 to -0.00215 against
+# -0.00198 (p > 0.1). Worse (p < 0.07): the exploration scaled with the step, a normalized step of 1 std at
+# exploration 0.02, max_step 1, lin_1.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
@@ -185,7 +191,8 @@ Pendulum-v1: {n_timesteps: 100000.0, policy: LinearPolicy, estimator: baseline, 
 # Mirrored pairs (4 perturbations, each run with both signs, as ARS does) on the thesis file's settings. Final policy mean
 # on 5 episodes (benchmarks/sensor_memory.py): screened on seeds 100-103 (354.9 against 349.9, higher on all four;
 # the adaptive rule at target 0.2 gave 329, two of its runs ending at 329 and 284) and confirmed on fresh seeds 104-109
-# (355.2 +- 1.8 against 352.6 +- 2.3, p < 0.05).
+# (355.2 +- 1.8 against 352.6 +- 2.3, p < 0.05). Not better on seeds 100-105: lr 1.5 (355.1 against 355.1), 4 trials
+# (353.6), exploration 0.15 (352.7); lin_2 (356.0 there) left one run of ten stuck at 47 on seeds 106-115.
 Swimmer-v5:
   n_timesteps: 500000.0
   n_envs: 4
