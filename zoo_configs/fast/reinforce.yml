@@ -74,7 +74,7 @@ Dart0-v0:
 # lin_2, did not hold on seeds 140-199 (-0.00322 against -0.00201: one run diverged). Seeds 100-119: memory 10,
 # mirrored pairs, rsm with the diagonal surface and natural_sensor with memory end at -0.00199 to -0.00215 against
 # -0.00198 (p > 0.1). Worse (p < 0.07): the exploration scaled with the step, a normalized step of 1 std at
-# exploration 0.02, max_step 1, lin_1.
+# exploration 0.02, max_step 1; lin_1 gave -0.00298 (p = 0.12).
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
