@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import FINAL_SEED, Evaluator, _snapshot_callback, episode_return
+from peers import FINAL_SEED, LINEAR_TASKS, Evaluator, _snapshot_callback, episode_return
 from scipy.optimize import brentq
 
 AVERAGED = (3, 5, 10)
@@ -102,6 +102,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--local-model", type=int, default=0, metavar="N", help="trials of the local quadratic model")
     parser.add_argument("--radii", type=float, nargs="+", default=[0.5, 1, 2, 4, 8])
     args = parser.parse_args(argv)
+    if args.local_model and (args.task.startswith("Cannon") or args.task in LINEAR_TASKS):
+        parser.error("--local-model samples plans of a constant-plan MuJoCo task (the darts, the quadrupeds)")
     seeds = range(*args.seeds)
     overrides = json.loads(args.set)
     jobs = [(args.task, args.algo, s, args.budgets, args.episodes, overrides, args.local_model, args.radii) for s in seeds]
