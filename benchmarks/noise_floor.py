@@ -29,6 +29,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from peers import FINAL_SEED, LINEAR_TASKS, Evaluator, _snapshot_callback, episode_return
 from scipy.optimize import brentq
 
+from sb3_rsm.common.sensor_features import expand_sensors
+
 AVERAGED = (3, 5, 10)
 LOCAL_MODEL_SEED = 30_000_000  # the local model's trials, disjoint from every score's episodes
 
@@ -67,11 +69,10 @@ def local_quadratic(env: Any, theta: np.ndarray, std: np.ndarray, n: int, seed: 
     """Gradient and Hessian in z = (plan - theta) / std of a full quadratic fitted on ``n`` one-step trials."""
     z = np.random.default_rng(seed).standard_normal((n, theta.size))
     scores = [episode_return(env, theta + std * zi, False, LOCAL_MODEL_SEED + i) for i, zi in enumerate(z)]
-    upper = np.triu_indices(theta.size)
-    features = np.hstack([np.ones((n, 1)), z, (z[:, :, None] * z[:, None, :])[:, upper[0], upper[1]]])
+    features = np.hstack([np.ones((n, 1)), expand_sensors(z, "quadratic")])  # [1, z, z_i z_j for i <= j]
     coef = np.linalg.lstsq(features, np.asarray(scores), rcond=None)[0]
     quadratic = np.zeros((theta.size, theta.size))
-    quadratic[upper] = coef[1 + theta.size :]
+    quadratic[np.triu_indices(theta.size)] = coef[1 + theta.size :]
     return coef[1 : 1 + theta.size], quadratic + quadratic.T  # d^2/dz_i dz_j of sum_{i <= j} q_ij z_i z_j
 
 
