@@ -211,6 +211,9 @@ Swimmer-v5:
 # step of 2 exploration stds gave 3045; a step of 0.5 stayed near standing (148), the adaptive rule at exploration
 # 0.05 too (125). On tuning seeds 100-104 this entry ends at 3045, 214, 2800, 280, 2881: it hops or it stands, as
 # ARS with rl-zoo3's settings does there (199, 1518, 315, 3048, 3078).
+# Screened on seeds 100-109 (final mean on 20 episodes of a block no benchmark scores on): this entry 1284 +- 943
+# (4 of 10 runs hop, above 2000), mirrored pairs 864 +- 844 (2 hop, p = 0.53), a step of 3 stds 913 +- 808 (2 hop,
+# p = 0.32). Which seeds hop changes with the setting; neither raises the rate, so the entry stays.
 Hopper-v5:
   n_timesteps: !!float 1e6
   policy: LinearPolicy
