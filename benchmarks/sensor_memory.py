@@ -5,9 +5,14 @@ Run ``python benchmarks/sensor_memory.py [--tasks ...] [--seeds 100 110] [--work
 Every variant starts from a ``zoo_configs/fast/`` entry (its step rule, learning rate, exploration and
 budget) and changes only the estimator and its options (the table's rows). A run's score is the score of its
 final policy mean, as in ``benchmarks/peers.py`` (its :class:`Evaluator`: exact on the cannon, 20 fixed-seed
-episodes on the noisy MuJoCo tasks). The table gives the mean and 95 % CI over seeds, and the verdict of each
-variant against the row ``baseline`` (Welch's t-test, two-sided 5 %). The fast profile was tuned on seeds
-100-109 with this script; ``benchmarks/peers.py`` reports seeds 0-4.
+episodes on the noisy MuJoCo tasks). The table gives the mean and 95 % CI over seeds, the verdict of each
+variant against the row ``baseline`` (Welch's t-test, two-sided 5 %) and the paired difference (every variant runs
+on the same seeds) with its p-value. The fast profile was tuned on seeds 100-109 with this script;
+``benchmarks/peers.py`` reports seeds 0-4.
+
+``--episodes N --eval-seed S`` scores the final means on N episodes seeded S, S + 1, ... instead: a screen on a
+block of seeds no benchmark reports on (the YAML notes' "400 episodes of a block no benchmark scores on" are
+``--episodes 400 --eval-seed 5000000``). Hopper-v5 runs stop at its episode budget, as in ``peers.py``.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import Evaluator, steps_per_trial
+from peers import EPISODE_BUDGETS, NORMALIZED_TASKS, Evaluator, _snapshot_callback, normalized_snapshot, steps_per_trial
 
 TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
 # (label, algo whose fast entry gives the step settings, overrides)
@@ -45,7 +50,9 @@ VARIANTS: list[tuple[str, str, dict[str, Any]]] = [
 ]
 
 
-def run(task: str, label: str, algo: str, overrides: dict[str, Any], seed: int) -> tuple[str, str, int, float, float, float]:
+def run(
+    task: str, label: str, algo: str, overrides: dict[str, Any], seed: int, episodes: int | None, eval_seed: int | None
+) -> tuple[str, str, int, float, float, float]:
     """Final score of the policy mean, the run's learning-curve area (mean trial score) and its seconds."""
     import torch as th
     from stable_baselines3.common.callbacks import BaseCallback
@@ -70,8 +77,16 @@ def run(task: str, label: str, algo: str, overrides: dict[str, Any], seed: int) 
     overrides["learning_rate"] = rate
     model, n_timesteps = model_from_config(algo, task, "fast", seed=seed, verbose=0, **overrides)
     scores: list[float] = []
-    model.learn(n_timesteps, callback=TrialScores())
-    score = Evaluator(task)(model.policy.mean)
+    callbacks = [TrialScores()]
+    if task in EPISODE_BUDGETS:  # episodes of varying length: stop at the episode budget, as peers.py does
+        callbacks.append(_snapshot_callback([], lambda m: None, lambda m: m.num_trials, EPISODE_BUDGETS[task]))
+        n_timesteps = 10**12
+    model.learn(n_timesteps, callback=callbacks)
+    mean = model.policy.mean
+    if task in NORMALIZED_TASKS:
+        mean = normalized_snapshot(mean, model.get_vec_normalize_env())
+    evaluate = Evaluator(task)
+    score = evaluate(mean) if episodes is None else evaluate(mean, episodes, eval_seed)
     model.env.close()
     return task, label, seed, score, float(np.mean(scores)), time.perf_counter() - start
 
@@ -96,6 +111,8 @@ def main(argv: list[str] | None = None) -> None:
         "learning_rate may be 'lin_X', and 'step' multiplies the learning rate)",
     )
     parser.add_argument("--reference", default="baseline", help="label the verdicts compare against")
+    parser.add_argument("--episodes", type=int, default=None, help="score on this many episodes (with --eval-seed)")
+    parser.add_argument("--eval-seed", type=int, default=5_000_000, help="first seed of --episodes' episodes")
     args = parser.parse_args(argv)
     variants = [v for v in VARIANTS if args.variants is None or v[0] in args.variants]
     for text in args.extra:
@@ -103,35 +120,45 @@ def main(argv: list[str] | None = None) -> None:
         variants.append((label, algo, json.loads(overrides)))
     if args.reference not in [label for label, _, _ in variants]:
         parser.error(f"--reference {args.reference!r} is not among the variants run")
-    jobs = [(t, label, algo, o, s) for t in args.tasks for label, algo, o in variants for s in range(*args.seeds)]
-    results: dict[tuple[str, str], list[float]] = {}
-    areas: dict[tuple[str, str], list[float]] = {}
+    seeds = range(*args.seeds)
+    jobs = [
+        (t, label, algo, o, s, args.episodes, args.eval_seed) for t in args.tasks for label, algo, o in variants for s in seeds
+    ]
+    results: dict[tuple[str, str], dict[int, float]] = {}
+    areas: dict[tuple[str, str], dict[int, float]] = {}
     seconds = 0.0
     with ProcessPoolExecutor(args.workers) as pool:
         for task, label, seed, score, area, took in pool.map(run, *zip(*jobs, strict=True)):
-            results.setdefault((task, label), []).append(score)
-            areas.setdefault((task, label), []).append(area)
+            results.setdefault((task, label), {})[seed] = score
+            areas.setdefault((task, label), {})[seed] = area
             seconds += took
             print(
                 f"{task} | {label} | seed {seed} | final {score:.5g} | AUC {area:.5g} | {took:.0f} s",
                 file=sys.stderr,
                 flush=True,
             )
-    print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}; {seconds / 60:.1f} min of run time")
+    scored = "the Evaluator's episodes" if args.episodes is None else f"{args.episodes} episodes from seed {args.eval_seed}"
+    print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}, final means on {scored}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
         print(f"\n### {task} ({steps_per_trial(task)} env steps per trial)\n")
         ref = args.reference
-        print(f"| variant | final score, mean ± 95 % CI | median | vs {ref} | AUC (mean trial score) | vs {ref} |")
-        print("|---|---|---|---|---|---|")
+        print(
+            f"| variant | final score, mean ± 95 % CI | median | vs {ref} | paired difference (p) "
+            f"| AUC (mean trial score) | vs {ref} |"
+        )
+        print("|---|---|---|---|---|---|---|")
         for label, _, _ in variants:
             cells = [label]
             for table in (results, areas):
-                x, base = np.array(table[(task, label)]), np.array(table[(task, args.reference)])
+                x, base = (np.array([table[(task, name)][s] for s in seeds]) for name in (label, ref))
                 half = stats.t.ppf(0.975, x.size - 1) * x.std(ddof=1) / np.sqrt(x.size)
                 cells.append(f"{x.mean():.4g} ± {half:.2g}")
                 if table is results:
                     cells.append(f"{np.median(x):.4g}")
-                cells.append(verdict(x, base) if label != args.reference else "-")
+                cells.append(verdict(x, base) if label != ref else "-")
+                if table is results:
+                    paired = f"{(x - base).mean():+.3g} (p={stats.ttest_rel(x, base).pvalue:.3f})" if label != ref else "-"
+                    cells.append(paired)
             print("| " + " | ".join(cells) + " |")
 
 

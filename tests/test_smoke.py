@@ -100,8 +100,10 @@ def test_benchmark_sensor_memory():
         *("--tasks", "Cannon1-v0", "--seeds", "100", "102", "--workers", "1"),
         *("--variants", "baseline", "baseline + memory 10"),
         *("--extra", 'decaying|reinforce|{"learning_rate": "lin_2.0", "step": 0.5}'),
+        *("--episodes", "3"),
     )
-    assert "seeds 100-101;" in out
+    assert "seeds 100-101, final means on 3 episodes from seed 5000000;" in out
+    assert "| paired difference (p) |" in out
     assert "\n| decaying | " in out
     assert "### Cannon1-v0" in out
     assert "\n| baseline + memory 10 | " in out

@@ -10,7 +10,9 @@
 # Tuned on seeds 100-109 (quadruped 100-105; a note may name more, up to 100-139) by the score of the final
 # policy mean, which is what benchmarks/peers.py reports on seeds 0-9. Entries without a note keep the thesis
 # file's settings. Notes also name the options beyond the thesis an entry uses (sensor_memory, sensor_features,
-# quadratic, mirrored; all off by default).
+# quadratic, mirrored; all off by default). A note's screen is benchmarks/sensor_memory.py --variants none --extra
+# 'label|reinforce|{overrides}' ... --reference <label>; "N episodes of a block no benchmark scores on" adds
+# --episodes N (seeds 5,000,000 on).
 
 # Measured (10 seeds, 150 trials): final expected miss^2 -0.0047 (median -0.0012, worst -0.019) at the noise-free
 # optimum, against -206 for the thesis file's fixed step of 0.25 stds.
