@@ -140,7 +140,9 @@ def main(argv: list[str] | None = None) -> None:
     scored = "the Evaluator's episodes" if args.episodes is None else f"{args.episodes} episodes from seed {args.eval_seed}"
     print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}, final means on {scored}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
-        print(f"\n### {task} ({steps_per_trial(task)} env steps per trial)\n")
+        per = f"{steps_per_trial(task)} env steps per trial" if task not in EPISODE_BUDGETS else ""
+        budget = per or f"a budget of {EPISODE_BUDGETS[task]} episodes"
+        print(f"\n### {task} ({budget})\n")
         ref = args.reference
         print(
             f"| variant | final score, mean ± 95 % CI | median | vs {ref} | paired difference (p) "
