@@ -140,8 +140,10 @@ def main(argv: list[str] | None = None) -> None:
     scored = "the Evaluator's episodes" if args.episodes is None else f"{args.episodes} episodes from seed {args.eval_seed}"
     print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}, final means on {scored}; {seconds / 60:.1f} min of run time")
     for task in args.tasks:
-        per = f"{steps_per_trial(task)} env steps per trial" if task not in EPISODE_BUDGETS else ""
-        budget = per or f"a budget of {EPISODE_BUDGETS[task]} episodes"
+        if task in EPISODE_BUDGETS:
+            budget = f"a budget of {EPISODE_BUDGETS[task]} episodes"
+        else:
+            budget = f"{steps_per_trial(task)} env steps per trial"
         print(f"\n### {task} ({budget})\n")
         ref = args.reference
         print(
