@@ -182,6 +182,14 @@ def normalized_snapshot(weights: np.ndarray, vec_env: Any) -> np.ndarray:
     return np.concatenate([np.asarray(weights, dtype=np.float64).ravel(), rms.mean, rms.var])
 
 
+def policy_snapshot(model: Any, env_id: str) -> np.ndarray:
+    """What :class:`Evaluator` scores for an sb3-rsm model: its policy mean, with the observation statistics on
+    ``NORMALIZED_TASKS``."""
+    if env_id in NORMALIZED_TASKS:
+        return normalized_snapshot(model.policy.mean, model.get_vec_normalize_env())
+    return model.policy.mean
+
+
 def task_info(env_id: str) -> dict[str, Any]:
     """Initial plan, exploration std and trials per step n of an open-loop task (from the natural_pg config)."""
     cfg = zoo_config("natural_pg", env_id)
@@ -323,10 +331,7 @@ def _run_rsm(job: Job, n_trials_budget: int, snaps: list) -> None:
 
     profile, algo = job.method.split(":", 1)
     model, _ = model_from_config(algo, job.task, "thesis" if profile == "rsm" else profile, seed=job.seed, verbose=0)
-    if job.task in NORMALIZED_TASKS:
-        get_mean = lambda m: normalized_snapshot(m.policy.mean, m.get_vec_normalize_env())  # noqa: E731
-    else:
-        get_mean = lambda m: m.policy.mean  # noqa: E731
+    get_mean = lambda m: policy_snapshot(m, job.task)  # noqa: E731
     if job.task in EPISODE_BUDGETS:  # the trials of the updates so far; a rollout cut short by the stop is dropped
         trials_of, steps, stop_at = (lambda m: m.num_trials), 10**12, n_trials_budget
     else:

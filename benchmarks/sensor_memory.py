@@ -29,7 +29,7 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import EPISODE_BUDGETS, NORMALIZED_TASKS, Evaluator, _snapshot_callback, normalized_snapshot, steps_per_trial
+from peers import EPISODE_BUDGETS, Evaluator, policy_snapshot, steps_per_trial
 
 TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
 # (label, algo whose fast entry gives the step settings, overrides)
@@ -59,9 +59,11 @@ def run(
 
     from sb3_rsm.zoo import learning_rate_from_config, model_from_config, zoo_entry
 
+    stop_at = EPISODE_BUDGETS.get(task)  # episodes of varying length: stop at the episode budget, as peers.py does
+
     class TrialScores(BaseCallback):
         def _on_step(self) -> bool:
-            return True
+            return stop_at is None or self.model.num_trials < stop_at
 
         def _on_rollout_end(self) -> None:
             scores.extend(self.model.trial_buffer.scores)
@@ -77,15 +79,8 @@ def run(
     overrides["learning_rate"] = rate
     model, n_timesteps = model_from_config(algo, task, "fast", seed=seed, verbose=0, **overrides)
     scores: list[float] = []
-    callbacks = [TrialScores()]
-    if task in EPISODE_BUDGETS:  # episodes of varying length: stop at the episode budget, as peers.py does
-        callbacks.append(_snapshot_callback([], lambda m: None, lambda m: m.num_trials, EPISODE_BUDGETS[task]))
-        n_timesteps = 10**12
-    model.learn(n_timesteps, callback=callbacks)
-    mean = model.policy.mean
-    if task in NORMALIZED_TASKS:
-        mean = normalized_snapshot(mean, model.get_vec_normalize_env())
-    evaluate = Evaluator(task)
+    model.learn(10**12 if stop_at else n_timesteps, callback=TrialScores())
+    mean, evaluate = policy_snapshot(model, task), Evaluator(task)
     score = evaluate(mean) if episodes is None else evaluate(mean, episodes, eval_seed)
     model.env.close()
     return task, label, seed, score, float(np.mean(scores)), time.perf_counter() - start

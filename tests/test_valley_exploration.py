@@ -30,8 +30,7 @@ def test_miss_gradient_predicts_the_miss_of_a_small_step():
     env = gym.make("Dart0-v0")
 
     def miss(plan):
-        env.reset(seed=0)
-        return env.step(plan.astype(np.float32))[4]["miss"]
+        return valley.noise_free_miss(env, plan)
 
     step = 1e-3 * j / np.linalg.norm(j)
     along = miss(INITIAL + step) - miss(INITIAL)
