@@ -1,0 +1,32 @@
+"""benchmarks/valley_gradient.py: at a plan far off target the gradient is along the sharp axis, a batch sees it
+sqrt(N / 12) times less clearly, and the sensors explain part of the miss that the exploration does not."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(_BENCHMARKS))  # valley_gradient imports valley_exploration, which imports peers
+_spec = importlib.util.spec_from_file_location("valley_gradient", _BENCHMARKS / "valley_gradient.py")
+valley_gradient = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(valley_gradient)
+
+INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])  # misses by tens of centimetres
+
+
+def test_trials_are_reproducible_and_explore_at_the_entrys_std():
+    z, scores, miss, sensors = valley_gradient.trials(INITIAL, 40)
+    again = valley_gradient.trials(INITIAL, 40)
+    for a, b in zip((z, scores, miss, sensors), again, strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_allclose(scores, -(miss**2))  # on the board, the score is the squared miss
+    assert sensors.shape == (40, 9) and abs(z.std() - 1) < 0.1
+
+
+def test_far_off_target_the_sharp_axis_carries_the_gradient():
+    m = valley_gradient.measure(INITIAL, 600)
+    assert abs(m["sharp_in_se"]) > 5 and m["flat_p"] > 0.01  # the mean miss dominates the score
+    np.testing.assert_allclose(m["batch_sharp_in_se"], m["sharp_in_se"] / np.sqrt(600 / 12))
+    assert m["r2_zs"] > m["r2_z"] + 0.3 and m["r2_zs"] <= m["r2_zs_products"] + 1e-12 < 1  # nested fits
