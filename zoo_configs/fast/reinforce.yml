@@ -77,6 +77,9 @@ Dart0-v0:
 # mirrored pairs, rsm with the diagonal surface and natural_sensor with memory end at -0.00199 to -0.00215 against
 # -0.00198 (p > 0.1). Worse (p < 0.07): the exploration scaled with the step, a normalized step of 1 std at
 # exploration 0.02, max_step 1; lin_1 gave -0.00298 (p = 0.12).
+# Session of 2026-12-21, 1,000 episodes of that block: exploration 0.015 / 0.02 / 0.03 at the same absolute step and
+# 0.02 mirrored (seeds 300-339) end at -0.00234 / -0.00244 / -0.00275 / -0.00225 against -0.00229; 6 / 24 / 36 trials
+# per step (seeds 100-119, 400 episodes) at -0.00204 / -0.00217 / -0.00264 against -0.00198. Nothing was taken.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
