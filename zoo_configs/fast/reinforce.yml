@@ -81,7 +81,9 @@ Dart0-v0:
 # 0.02 mirrored (seeds 300-339) end at -0.00234 / -0.00244 / -0.00275 / -0.00225 against -0.00229; 6 / 24 / 36 trials
 # per step (seeds 100-119, 400 episodes) at -0.00204 / -0.00217 / -0.00264 against -0.00198. Mirrored pairs at
 # exploration 0.02 and steps of 2 or 3 stds, 3 % ahead on seeds 300-339 (p > 0.3), fell behind on 200 fresh seeds
-# 340-539: -0.00232 / -0.00236 against -0.00225 +- 0.00005 (p = 0.08 / 0.01). Nothing was taken.
+# 340-539: -0.00232 / -0.00236 against -0.00225 +- 0.00005 (p = 0.08 / 0.01). ARS-like fixed small steps (normalized,
+# 0.5 / 1 std at exploration 0.02, mirrored; seeds 300-339): -0.00250 / -0.00277 against -0.00229 (p = 0.09 / 0.003).
+# Nothing was taken.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
