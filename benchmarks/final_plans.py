@@ -23,10 +23,10 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import FINAL_SEED
+from peers import FINAL_SEED, task_info
+from valley_exploration import signed_miss
 
 DART_TASKS = ("Dart1-v0", "Dart2-v0")
-INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])  # every dart entry's initial_mean
 
 
 def misses(task: str, plan: np.ndarray, episodes: int, first_seed: int = FINAL_SEED) -> np.ndarray:
@@ -36,10 +36,7 @@ def misses(task: str, plan: np.ndarray, episodes: int, first_seed: int = FINAL_S
     import envs  # noqa: F401  (registers the tasks)
 
     env = gym.make(task)
-    out = np.empty(episodes)
-    for i in range(episodes):
-        env.reset(seed=first_seed + i)
-        out[i] = env.step(np.asarray(plan, dtype=np.float32))[4]["miss"]
+    out = np.array([signed_miss(env, plan, first_seed + i) for i in range(episodes)])
     env.close()
     return out
 
@@ -48,13 +45,14 @@ def decompose(task: str, runs: list[dict[str, Any]], episodes: int, workers: int
     """Per run (in order): its recorded score, the squared mean miss, the miss's variance and the plan's distance
     from the initial plan (rad), the two shares measured on ``episodes`` fresh episodes."""
     plans = [np.asarray(r["final_theta"], dtype=np.float64) for r in runs]
+    initial = task_info(task)["initial"]
     with ProcessPoolExecutor(workers) as pool:
         d = np.array(list(pool.map(misses, [task] * len(plans), plans, [episodes] * len(plans))))
     return dict(
         score=np.array([r["final"] for r in runs], dtype=np.float64),
         bias=d.mean(axis=1) ** 2,
         variance=d.var(axis=1),
-        distance=np.array([np.linalg.norm(p - INITIAL) for p in plans]),
+        distance=np.array([np.linalg.norm(p - initial) for p in plans]),
     )
 
 

@@ -32,17 +32,17 @@ EVAL_SEED = 5_000_000  # the block of seeds the final plans are scored on
 BOUND = 10.0  # box of u (SB3 wants a finite one); far beyond any plan the runs reach
 
 
-def noise_free_miss(env: gym.Env, plan: np.ndarray) -> float:
-    """The signed miss (m) of ``plan`` on a Dart0 environment."""
-    env.reset(seed=0)
-    return float(env.step(plan.astype(np.float32))[4]["miss"])
+def signed_miss(env: gym.Env, plan: np.ndarray, seed: int = 0) -> float:
+    """The signed miss (m) of ``plan`` in the episode seeded ``seed`` (on Dart0 the noise-free one)."""
+    env.reset(seed=seed)
+    return float(env.step(np.asarray(plan, dtype=np.float32))[4]["miss"])
 
 
 def miss_gradient(theta: np.ndarray, h: float = 1e-4) -> np.ndarray:
     """J: central differences of the noise-free (Dart0) signed miss."""
     env = gym.make("Dart0-v0")
     steps = h * np.eye(theta.size)
-    return np.array([noise_free_miss(env, theta + e) - noise_free_miss(env, theta - e) for e in steps]) / (2 * h)
+    return np.array([signed_miss(env, theta + e) - signed_miss(env, theta - e) for e in steps]) / (2 * h)
 
 
 def valley_basis(j: np.ndarray) -> np.ndarray:

@@ -29,7 +29,9 @@ from scipy import stats
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from valley_exploration import miss_gradient, valley_basis
 
-EXPLORATION = 0.01  # rad: zoo_configs/fast/reinforce.yml's Dart1 entry
+from sb3_rsm.zoo import zoo_entry
+
+EXPLORATION = float(zoo_entry("reinforce", "Dart1-v0", "fast")["exploration_std"])  # rad, 0.01
 BATCH = 12
 TRIAL_SEED = 40_000_000  # the trials' episodes, disjoint from every score's
 

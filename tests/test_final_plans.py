@@ -14,21 +14,22 @@ _spec = importlib.util.spec_from_file_location("final_plans", _BENCHMARKS / "fin
 final_plans = sys.modules["final_plans"] = importlib.util.module_from_spec(_spec)  # its workers unpickle by name
 _spec.loader.exec_module(final_plans)
 peers = sys.modules["peers"]
+INITIAL = peers.task_info("Dart1-v0")["initial"]
 
 
 def _run(task="Dart1-v0", label="a", seed=0, final=-0.01, theta=None, episodes=8):
-    theta = final_plans.INITIAL if theta is None else theta
+    theta = INITIAL if theta is None else theta
     return dict(task=task, label=label, seed=seed, final=final, final_episodes=episodes, final_theta=list(theta))
 
 
 def test_the_shares_give_back_the_evaluators_score_on_the_same_episodes():
-    plan = final_plans.INITIAL + 0.05 * np.arange(9) / 9
+    plan = INITIAL + 0.05 * np.arange(9) / 9
     evaluate = peers.Evaluator("Dart1-v0")
-    runs = [_run(final=evaluate(p, 8, peers.FINAL_SEED), theta=p) for p in (final_plans.INITIAL, plan)]
+    runs = [_run(final=evaluate(p, 8, peers.FINAL_SEED), theta=p) for p in (INITIAL, plan)]
     parts = final_plans.decompose("Dart1-v0", runs, 8)
     np.testing.assert_allclose(-(parts["bias"] + parts["variance"]), parts["score"], rtol=1e-9)
     assert np.all(parts["variance"] > 0) and parts["bias"][0] > 0.01  # the initial plan misses by tens of cm
-    np.testing.assert_allclose(parts["distance"], [0.0, np.linalg.norm(plan - final_plans.INITIAL)])
+    np.testing.assert_allclose(parts["distance"], [0.0, np.linalg.norm(plan - INITIAL)])
     other = final_plans.decompose("Dart1-v0", runs[:1], 8, workers=2)  # other episodes would give another variance
     np.testing.assert_array_equal(other["variance"], parts["variance"][:1])
     assert final_plans.misses("Dart1-v0", plan, 8, peers.FINAL_SEED + 8).var() != parts["variance"][1]

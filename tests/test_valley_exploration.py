@@ -30,7 +30,7 @@ def test_miss_gradient_predicts_the_miss_of_a_small_step():
     env = gym.make("Dart0-v0")
 
     def miss(plan):
-        return valley.noise_free_miss(env, plan)
+        return valley.signed_miss(env, plan)
 
     step = 1e-3 * j / np.linalg.norm(j)
     along = miss(INITIAL + step) - miss(INITIAL)
