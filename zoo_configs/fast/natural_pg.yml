@@ -71,6 +71,11 @@ Dart1-v0:
 # natural_sensor regression refines it; ridge on g by leave-one-out). benchmarks/sensor_memory.py, seeds 100-109:
 # AUC -0.061 +- 0.008 against -0.078 +- 0.008 for REINFORCE's baseline at these step settings (better, p < 0.05);
 # final -0.0246 +- 0.006 against -0.0300 +- 0.0035 (no significant difference).
+# Session of 2026-12-21, 1,000 episodes of a block no benchmark scores on, seeds 300-339, against -0.0382: lr 1 / 3
+# (-0.0387 / -0.0382), target 0.1 / 0.4 (-0.0384 / -0.0410), exploration 0.03 at the same absolute step (-0.0418),
+# memory 20 (-0.0391), 8 / 18 / 24 trials per step (-0.0403 / -0.0386 / -0.0362) and mirrored pairs (-0.0366). The
+# two leads did not hold on 200 fresh seeds: mirrored (600-799) -0.0374 against -0.0380 (p = 0.49), 24 trials
+# (800-999) -0.0370 against -0.0378 (p = 0.32). Nothing was taken.
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy

@@ -83,7 +83,8 @@ Dart0-v0:
 # exploration 0.02 and steps of 2 or 3 stds, 3 % ahead on seeds 300-339 (p > 0.3), fell behind on 200 fresh seeds
 # 340-539: -0.00232 / -0.00236 against -0.00225 +- 0.00005 (p = 0.08 / 0.01). ARS-like fixed small steps (normalized,
 # 0.5 / 1 std at exploration 0.02, mirrored; seeds 300-339): -0.00250 / -0.00277 against -0.00229 (p = 0.09 / 0.003).
-# Nothing was taken.
+# The score shaped per batch with a throwaway patch (seeds 300-339): centred ranks, the absolute miss and the worst
+# scores winsorized end at -0.00226 / -0.00227 / -0.00225 against -0.00229 (p > 0.2). Nothing was taken.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
