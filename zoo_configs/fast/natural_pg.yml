@@ -76,6 +76,8 @@ Dart1-v0:
 # memory 20 (-0.0391), 8 / 18 / 24 trials per step (-0.0403 / -0.0386 / -0.0362) and mirrored pairs (-0.0366). The
 # two leads did not hold on 200 fresh seeds: mirrored (600-799) -0.0374 against -0.0380 (p = 0.49), 24 trials
 # (800-999) -0.0370 against -0.0378 (p = 0.32). Nothing was taken.
+# Held out (seeds 1000-1599, 1,000 episodes): -0.0393 +- 0.0006 against ARS's -0.0399 +- 0.0006 (p = 0.23), a tie;
+# handing this entry's plan to ARS or CMA-ES after 108 or 180 trials ends no better (docs/peers.md).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
