@@ -78,6 +78,8 @@ Dart1-v0:
 # (800-999) -0.0370 against -0.0378 (p = 0.32). Nothing was taken.
 # Held out (seeds 1000-1599, 1,000 episodes): -0.0393 +- 0.0006 against ARS's -0.0399 +- 0.0006 (p = 0.23), a tie;
 # handing this entry's plan to ARS or CMA-ES after 108 or 180 trials ends no better (docs/peers.md).
+# Momentum, exploration schedules, quadratic sensor features and std adaptation (std_learning_rate 0.1: +0.0006 on
+# 200 fresh seeds, p = 0.17) were screened later; nothing was taken (docs/peers.md).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
