@@ -78,8 +78,11 @@ Dart1-v0:
 # (800-999) -0.0370 against -0.0378 (p = 0.32). Nothing was taken.
 # Held out (seeds 1000-1599, 1,000 episodes): -0.0393 +- 0.0006 against ARS's -0.0399 +- 0.0006 (p = 0.23), a tie;
 # handing this entry's plan to ARS or CMA-ES after 108 or 180 trials ends no better (docs/peers.md).
-# Momentum, exploration schedules, quadratic sensor features and std adaptation (std_learning_rate 0.1: +0.0006 on
-# 200 fresh seeds, p = 0.17) were screened later; nothing was taken (docs/peers.md).
+# Session 16: std_learning_rate 0.1 (a PGPE-style step on the log exploration std, beyond the thesis) gained
+# +0.0008 on seeds 300-339 (p = 0.17) and +0.0006 on 400-599 (p = 0.17), then on 400 fresh seeds fixed in advance
+# (2000-2399) -0.03718 against -0.03748 (paired p = 0.03, ahead on 227 of 400). On the held-out seeds 1000-1599 it
+# changed nothing (-0.03933 against -0.03930, paired p = 0.77), so the entry stays without it.
+# Momentum, exploration schedules and quadratic sensor features did not help (docs/peers.md).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
