@@ -16,11 +16,14 @@ smoothed score that cannot rank the plans leaves a method that climbs it no way 
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from valley_gradient import labelled_runs, spread_ranks
 
 SMOOTHED_SEED = 6_000_000  # the episodes' block, disjoint from every score's and trial's
 
@@ -44,7 +47,7 @@ def smoothed_score(task: str, plan: np.ndarray, std: float, episodes: int) -> fl
 def spread_plans(runs: list[dict], n: int) -> list[dict]:
     """``n`` runs evenly spread over the runs ranked by their final score (worst first)."""
     ranked = sorted(runs, key=lambda r: r["final"])
-    return [ranked[i] for i in np.unique(np.round(np.linspace(0, len(ranked) - 1, n)).astype(int))]
+    return [ranked[i] for i in spread_ranks(len(ranked), n)]
 
 
 def table(picked: list[dict], stds: list[float], scores: np.ndarray) -> str:
@@ -68,8 +71,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=2000)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    raw = [r for d in args.out for r in json.loads((d / "peers_raw.json").read_text())]
-    runs = [r for r in raw if r["task"] == args.task and r["label"] == args.label and r.get("final_theta") is not None]
+    runs = labelled_runs(args.out, args.task, args.label)
     if len(runs) < 2:
         raise SystemExit(f"need two or more {args.task} runs labelled {args.label!r} with a final plan in {args.out}")
     picked = spread_plans(runs, args.plans)

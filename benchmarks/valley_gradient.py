@@ -117,13 +117,23 @@ def measure(
     )
 
 
+def labelled_runs(outs: list[Path], task: str, label: str) -> list[dict]:
+    """The runs of ``task`` labelled ``label`` that have a final plan, from ``peers.py --out`` directories."""
+    raw = [r for d in outs for r in json.loads((d / "peers_raw.json").read_text())]
+    return [r for r in raw if r["task"] == task and r["label"] == label and r.get("final_theta") is not None]
+
+
+def spread_ranks(n_runs: int, k: int) -> np.ndarray:
+    """k ranks (0 = the worst) spread evenly over n_runs ranked runs."""
+    return np.unique(np.round(np.linspace(0, n_runs - 1, k)).astype(int))
+
+
 def picked_plans(runs: list[dict], k: int) -> list[tuple[str, dict]]:
     """The worst, median and best of the runs ranked by final score (k = 3), or k spread evenly over them."""
     ranked = sorted(runs, key=lambda r: r["final"])
     if k == 3:
         return [("worst", ranked[0]), ("median", ranked[len(ranked) // 2]), ("best", ranked[-1])]
-    at = np.unique(np.round(np.linspace(0, len(ranked) - 1, k)).astype(int))
-    return [(f"rank {i + 1} of {len(ranked)}", ranked[i]) for i in at]
+    return [(f"rank {i + 1} of {len(ranked)}", ranked[i]) for i in spread_ranks(len(ranked), k)]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -136,8 +146,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--workers", type=int, default=1)
     args = parser.parse_args(argv)
     label = args.label or DEFAULT_LABELS[args.task]
-    raw = [r for d in args.out for r in json.loads((d / "peers_raw.json").read_text())]
-    runs = [r for r in raw if r["task"] == args.task and r["label"] == label and r.get("final_theta") is not None]
+    runs = labelled_runs(args.out, args.task, label)
     if not runs:
         raise SystemExit(f"no {args.task} run labelled {label!r} with a final plan in {args.out}")
     config = entry(args.task, label)
