@@ -1,18 +1,14 @@
 """benchmarks/final_plans.py: a dart score splits into the squared mean miss and the miss's variance on the same
 episodes, and only runs scored on fresh episodes are read."""
 
-import importlib.util
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))  # final_plans imports peers
-_spec = importlib.util.spec_from_file_location("final_plans", _BENCHMARKS / "final_plans.py")
-final_plans = sys.modules["final_plans"] = importlib.util.module_from_spec(_spec)  # its workers unpickle by name
-_spec.loader.exec_module(final_plans)
+from tests.benchmark_modules import load_benchmark
+
+final_plans = load_benchmark("final_plans", register=True)  # its workers unpickle by name; it imports peers
 peers = sys.modules["peers"]
 INITIAL = peers.task_info("Dart1-v0")["initial"]
 

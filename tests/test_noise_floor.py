@@ -1,21 +1,15 @@
 """benchmarks/noise_floor.py's local model: the quadratic fit recovers a planted surface, and the ball maximiser
 is the constrained optimum."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
 from scipy.optimize import NonlinearConstraint, minimize
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))  # noise_floor imports peers
-_spec = importlib.util.spec_from_file_location("noise_floor", _BENCHMARKS / "noise_floor.py")
-noise_floor = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(noise_floor)
+from tests.benchmark_modules import load_benchmark
+
+noise_floor = load_benchmark("noise_floor")
 
 RNG = np.random.default_rng(0)
 GRADIENT = np.array([0.5, -1.0, 0.25])

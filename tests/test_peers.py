@@ -1,20 +1,15 @@
 """Smoke test of benchmarks/peers.py: one tiny-budget run per method, then the table and the plot."""
 
-import importlib.util
 import itertools
 import json
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "peers.py"
-_spec = importlib.util.spec_from_file_location("peers", _PATH)
-peers = importlib.util.module_from_spec(_spec)
-sys.modules["peers"] = peers  # dataclasses look their module up
-_spec.loader.exec_module(peers)
+from tests.benchmark_modules import load_benchmark
+
+peers = load_benchmark("peers", register=True)  # dataclasses look their module up
 
 
 def test_tiny_budget_runs_table_and_plot(tmp_path):

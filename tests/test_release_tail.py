@@ -1,18 +1,12 @@
 """benchmarks/release_tail.py: release offsets of real throws, each bin's frequency and share of the mean score,
 and the table's rows."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))
-_spec = importlib.util.spec_from_file_location("release_tail", _BENCHMARKS / "release_tail.py")
-release_tail = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(release_tail)
+from tests.benchmark_modules import load_benchmark
+
+release_tail = load_benchmark("release_tail")
 
 INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])
 

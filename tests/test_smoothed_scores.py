@@ -1,17 +1,11 @@
 """benchmarks/smoothed_scores.py: plans spread over the ranks, scores on common episodes and draws, and the table's
 spread and correlation rows."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))
-_spec = importlib.util.spec_from_file_location("smoothed_scores", _BENCHMARKS / "smoothed_scores.py")
-smoothed_scores = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(smoothed_scores)
+from tests.benchmark_modules import load_benchmark
+
+smoothed_scores = load_benchmark("smoothed_scores")
 
 INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])
 

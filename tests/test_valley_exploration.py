@@ -1,18 +1,12 @@
 """benchmarks/valley_exploration.py: its rotated coordinates are the ones it says (first axis along the miss
 gradient, orthonormal, the executed plan origin + Q u), and the miss gradient matches a coarser difference."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import gymnasium as gym
 import numpy as np
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))  # valley_exploration imports peers
-_spec = importlib.util.spec_from_file_location("valley_exploration", _BENCHMARKS / "valley_exploration.py")
-valley = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(valley)
+from tests.benchmark_modules import load_benchmark
+
+valley = load_benchmark("valley_exploration")
 
 INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])
 

@@ -1,17 +1,11 @@
 """benchmarks/valley_gradient.py: at a plan far off target the gradient is along the sharp axis, a batch sees it
 sqrt(N / 12) times less clearly, and the sensors explain part of the miss that the exploration does not."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
-_BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(_BENCHMARKS))  # valley_gradient imports valley_exploration, which imports peers
-_spec = importlib.util.spec_from_file_location("valley_gradient", _BENCHMARKS / "valley_gradient.py")
-valley_gradient = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(valley_gradient)
+from tests.benchmark_modules import load_benchmark
+
+valley_gradient = load_benchmark("valley_gradient")
 
 INITIAL = np.array([0.32, 0.42, 0.44, 1.8, 1.77, 1.12, 0.58, 0.27, -0.23])  # misses by tens of centimetres
 
