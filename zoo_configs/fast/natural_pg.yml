@@ -82,7 +82,8 @@ Dart1-v0:
 # +0.0008 on seeds 300-339 (p = 0.17) and +0.0006 on 400-599 (p = 0.17), then on 400 fresh seeds fixed in advance
 # (2000-2399) -0.03718 against -0.03748 (paired p = 0.03, ahead on 227 of 400). On the held-out seeds 1000-1599 it
 # changed nothing (-0.03933 against -0.03930, paired p = 0.77), so the entry stays without it.
-# Momentum, exploration schedules and quadratic sensor features did not help (docs/peers.md).
+# Momentum, exploration schedules and quadratic sensor features did not help (docs/peers.md). Session 17: 1 / 2 / 4 /
+# 5 / 6 powers of the release offset (env_kwargs release_degree) instead of 3 ended at -0.0412 to -0.0387 (none better).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
