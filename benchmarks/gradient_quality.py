@@ -27,6 +27,7 @@ import time
 from typing import Any
 
 import numpy as np
+from quiet_logs import share_log_folder
 
 from sb3_rsm.common.sensor_features import expand_sensors
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
@@ -295,6 +296,7 @@ def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: i
 
 
 def main() -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--tasks", nargs="+", default=TASKS)
     parser.add_argument("--batches", type=int, default=60, help="evaluated batches per fixed policy")

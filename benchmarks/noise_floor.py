@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from quiet_logs import share_log_folder
 from peers import FINAL_SEED, LINEAR_TASKS, Evaluator, _snapshot_callback, episode_return
 from scipy.optimize import brentq
 
@@ -92,6 +93,7 @@ def ball_maximiser(gradient: np.ndarray, hessian: np.ndarray, radius: float) -> 
 
 
 def main(argv: list[str] | None = None) -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--task", default="Dart1-v0")
     parser.add_argument("--algo", default="reinforce")

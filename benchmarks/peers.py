@@ -92,6 +92,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from quiet_logs import share_log_folder
 
 OPEN_LOOP_TASKS = (
     "Cannon0-v0",
@@ -1057,6 +1058,7 @@ def join_runs(directories: list[Path]) -> list[dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tasks", nargs="+", default=None, help=f"default: the thesis's tasks {THESIS_TASKS}")
     parser.add_argument("--seeds", type=int, default=None, help="seeds per configuration (default 5; --quick 3)")

@@ -29,6 +29,7 @@ import numpy as np
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from quiet_logs import share_log_folder
 from peers import EPISODE_BUDGETS, Evaluator, policy_snapshot, steps_per_trial
 
 TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
@@ -92,6 +93,7 @@ def verdict(x: np.ndarray, base: np.ndarray) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--tasks", nargs="+", default=TASKS)
     parser.add_argument("--seeds", nargs=2, type=int, default=[100, 110], metavar=("FIRST", "STOP"))

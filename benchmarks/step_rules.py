@@ -15,6 +15,7 @@ import argparse
 import functools
 
 import numpy as np
+from quiet_logs import share_log_folder
 
 import envs  # noqa: F401  (registers the tasks)
 from envs.cannon import SIGMA_E, expected_score, optimal_policy, total_noise_cov
@@ -47,6 +48,7 @@ def final_excess(cls: type, estimator: str, rule: str, lr: float, initial: list[
 
 
 def main() -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=40)
     parser.add_argument("--initial", type=float, nargs=2, default=[35.0, 90.0], metavar=("ANGLE", "SPEED"))

@@ -24,6 +24,7 @@ from gymnasium import spaces
 from scipy import stats
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from quiet_logs import share_log_folder
 from peers import Evaluator
 
 import envs  # noqa: F401  (registers the tasks)
@@ -89,6 +90,7 @@ def run(sharp: float, flat: float, seed: int, episodes: int) -> float:
 
 
 def main(argv: list[str] | None = None) -> None:
+    share_log_folder()
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, nargs=2, default=(100, 120), metavar=("FIRST", "END"))
     parser.add_argument("--episodes", type=int, default=400)

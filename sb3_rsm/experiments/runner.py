@@ -139,6 +139,7 @@ def run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
 
 def _run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
     import torch as th
+    from stable_baselines3.common.logger import Logger
 
     from sb3_rsm import ALGOS
     from sb3_rsm.zoo import learning_rate_from_config
@@ -158,6 +159,7 @@ def _run_hill_climbing(job: HillClimbingJob) -> dict[str, Any]:
         **kwargs,
     )
     recorder = _Recorder()
+    model.set_logger(Logger(folder=None, output_formats=[]))  # the default would make an empty /tmp folder per run
     model.learn(job.n_trials * job.n_updates * env_steps_per_trial(env), callback=recorder)
     thetas = [*recorder.thetas, model.policy.mean.tolist()]
     stds = [*recorder.stds, model.policy.exploration_std.tolist()]
