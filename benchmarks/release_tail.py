@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from valley_gradient import labelled_runs, spread_ranks
+from smoothed_scores import spread_plans
+from valley_gradient import labelled_runs
 
 from envs.dart.dart_env import NOMINAL_RELEASE_TIME, RELEASE_TIME_STD
 
@@ -82,10 +83,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--budget", type=int, default=360, help="a run's trials, for the expected counts per bin")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    runs = sorted(labelled_runs(args.out, "Dart2-v0", args.label), key=lambda r: r["final"])
+    runs = labelled_runs(args.out, "Dart2-v0", args.label)
     if not runs:
         raise SystemExit(f"no Dart2-v0 run labelled {args.label!r} with a final plan in {args.out}")
-    picked = [runs[i] for i in spread_ranks(len(runs), args.plans)]
+    picked = spread_plans(runs, args.plans)
     plans = [np.asarray(r["final_theta"], dtype=np.float64) for r in picked]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(offsets_and_scores, plans, [args.episodes] * len(plans)))
