@@ -411,7 +411,8 @@ class CannonEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
     * `"actual_control"`: u (float64, shape (2,)),
     * `"commanded_control"`: the executed nominal action a (the action after clipping to the box),
     * `"actuator_noise"`: u - a,
-    * `"landing_distance"`: the range in m, and `"miss"`: d,
+    * `"landing_distance"`: the range in m, and `"miss"`: d (also as `"outcome"`, the length-1 array [d] of
+      `env.outcome_dim` = 1, whose negated square is the score),
     * `"diverged"`: whether the miss was saturated.
 
     ## Starting State
@@ -472,6 +473,7 @@ class CannonEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         self._actuator_factor = _psd_cholesky(self._actuator_cov)
         self._sensor_factor = None if self._sensor_cov is None else _psd_cholesky(self._sensor_cov)
         self.sensor_dim: int = 0 if self._sensor_cov is None else 2
+        self.outcome_dim: int = 1  # info["outcome"] = [d]: the score is -d^2
         self.render_mode = render_mode
 
         self.action_space = spaces.Box(
@@ -547,6 +549,7 @@ class CannonEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
             "actuator_noise": noise,
             "landing_distance": float(landing),
             "miss": float(miss),
+            "outcome": np.array([float(miss)]),
             "diverged": diverged,
         }
         return self._obs(), score, True, False, info

@@ -63,7 +63,8 @@ The episode terminates after its only step (the release). It is never truncated.
 ## Information
 
 Every ``step``'s ``info`` holds ``"sensors"`` (1-D float64, length ``env.sensor_dim``), ``"score"``,
-``"miss"`` (signed vertical miss in m, capped at +-1 m, -1 when the board is not reached), ``"reached_board"``,
+``"miss"`` (signed vertical miss in m, capped at +-1 m, -1 when the board is not reached), ``"outcome"`` (the
+miss as a length-1 array, ``env.outcome_dim`` = 1: the score is always ``-outcome[0]**2``), ``"reached_board"``,
 ``"diverged"``, ``"release_time"``, ``"release_position"`` and ``"release_velocity"`` (world frame, m and m/s),
 and in Dart1/Dart2 the raw streams ``"sensed_qpos"`` (noisy angles at every 1 ms sample from 0 to the release)
 and ``"commanded_torque"`` (the noise-free PD torques at those samples), so other encodings can be computed.
@@ -387,6 +388,8 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         n_release = {"release": self.release_degree, "release+vpe": 1}.get(self.sensor_encoding, 0)
         self.sensor_dim: int = n_release + (self.encoder.dim if self.encoder is not None else 0)
         """Length of ``info["sensors"]``."""
+        self.outcome_dim: int = 1
+        """Length of ``info["outcome"]``: the signed miss, whose negated square is the score."""
 
         ranges = model.jnt_range[[model.joint(j).id for j in JOINTS]]
         self._knot_low = np.repeat(ranges[:, 0] - np.pi, N_KNOTS)
@@ -508,11 +511,13 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
                 v_rel = (1.0 - frac) * qvel[i] + frac * qvel[j]
                 position, velocity = env.tip_state(q_rel, v_rel)
                 flight = fly_to_board(position, velocity, env.board_x, BOARD_CENTRE_HEIGHT, env.gravity)
-            score = -(min(abs(flight.miss), MISS_CAP) ** 2) if flight.reached else -(MISS_CAP**2)
+            # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
+            miss = max(-MISS_CAP, min(MISS_CAP, flight.miss)) if flight.reached else -MISS_CAP
+            score = -(miss**2)
             info: dict[str, Any] = {
                 "score": float(score),
-                # signed vertical miss, capped; a dart that never gets to the board counts as -MISS_CAP (short)
-                "miss": max(-MISS_CAP, min(MISS_CAP, flight.miss)) if flight.reached else -MISS_CAP,
+                "miss": miss,
+                "outcome": np.array([miss], dtype=np.float64),
                 "reached_board": flight.reached,
                 "diverged": diverged,
                 "release_time": release_time,

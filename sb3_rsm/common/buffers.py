@@ -27,7 +27,8 @@ class TrialRecorder:
 
 
 class TrialBuffer:
-    """Holds ``n_trials`` complete trials: eligibilities, per-decision rewards, encoded sensors.
+    """Holds ``n_trials`` complete trials: eligibilities, per-decision rewards, encoded sensors and (when the
+    environment reports one, for ``outcome_memory``) the outcome whose negated square is the score.
 
     Trials with fewer decisions than the longest are padded with zero eligibility
     and zero reward, which leaves every estimator's sums unchanged.
@@ -45,6 +46,7 @@ class TrialBuffer:
         self._psi: list[np.ndarray] = []
         self._rewards: list[np.ndarray] = []
         self._sensors: list[np.ndarray] = []
+        self._outcomes: list[np.ndarray | None] = []
         self.psi_cov: np.ndarray | None = None
 
     @property
@@ -55,12 +57,13 @@ class TrialBuffer:
     def full(self) -> bool:
         return self.size >= self.n_trials
 
-    def add(self, trial: TrialRecorder, sensors: np.ndarray) -> None:
+    def add(self, trial: TrialRecorder, sensors: np.ndarray, outcome: np.ndarray | None = None) -> None:
         if self.full:
             raise RuntimeError("TrialBuffer is full; call reset() before adding more trials")
         self._psi.append(np.asarray(trial.eligibilities, dtype=np.float64).reshape(-1, self.n_params))
         self._rewards.append(np.asarray(trial.rewards, dtype=np.float64))
         self._sensors.append(np.asarray(sensors, dtype=np.float64).reshape(-1))
+        self._outcomes.append(None if outcome is None else np.asarray(outcome, dtype=np.float64).reshape(-1))
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """psi (n, T, d), rewards (n, T) and sensors (n, d_s) of the stored trials."""
@@ -72,6 +75,12 @@ class TrialBuffer:
         if len(sensor_dims) != 1:
             raise ValueError(f"info['sensors'] changed length between trials: {sorted(sensor_dims)}")
         return psi, rewards, np.stack(self._sensors)
+
+    def outcomes(self) -> np.ndarray:
+        """The outcomes (n, p) of the stored trials."""
+        if any(y is None for y in self._outcomes):
+            raise ValueError("a trial in the buffer has no outcome (info['outcome'])")
+        return np.stack(self._outcomes)  # type: ignore[arg-type]
 
     @property
     def scores(self) -> np.ndarray:

@@ -24,6 +24,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_rsm.common.buffers import TrialBuffer, TrialRecorder
 from sb3_rsm.common.checks import check_loaded_estimator, require_env, warn_surplus_trials
 from sb3_rsm.common.exploration import TrialDraws
+from sb3_rsm.common.outcome_memory import OutcomeMemory, outcome_estimate
 from sb3_rsm.common.policies import ConstantPolicy, EpisodicPolicy, LinearPolicy, MlpPolicy
 from sb3_rsm.common.reuse import TrialReuse
 from sb3_rsm.common.sensor_features import check_sensor_features, expand_sensors, feature_dim
@@ -81,6 +82,13 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
     :param sensor_features: ``"linear"`` (the thesis) uses the encoded sensors as they are; ``"quadratic"`` adds
         their squares and pairwise products (:mod:`sb3_rsm.common.sensor_features`), which explain a score
         that is quadratic in the noise near an optimum; meant for ``sensor_memory > 0``
+    :param outcome_memory: K > 0 replaces the estimator's gradient, once the memory holds ``outcome_warmup`` updates,
+        by the chain rule through a model of the trial's outcome y (``info["outcome"]``, for tasks scored
+        -|y|^2 such as the darts' and cannons' signed miss) fitted on the previous K updates' trials
+        (:mod:`sb3_rsm.common.outcome_memory`). It uses more than the score. 0 (the default, and the thesis) is off
+    :param outcome_warmup: the updates whose memory must be full before the model takes over (1..K; None: K);
+        until then the estimator runs
+    :param outcome_interactions: q, how many leading sensor features the outcome's slope may depend on
     :param std_learning_rate: if > 0, adapt log Sigma_e^(1/2) with this step size (PGPE-style
         likelihood-ratio step on the log-std, score-normalised); 0 keeps the exploration fixed
     :param stats_window_size: window for the rollout logging averages
@@ -126,6 +134,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         sensor_memory: int = 0,
         sensor_memory_decay: float = 1.0,
         sensor_features: str = "linear",
+        outcome_memory: int = 0,
+        outcome_warmup: int | None = None,
+        outcome_interactions: int = 1,
         std_learning_rate: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -170,6 +181,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             raise ValueError(f"reuse={reuse} applies to the estimators {sorted(REUSE_METHODS)}, not {self.estimator!r}")
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         check_sensor_features(sensor_features)
+        self.outcome_memory = OutcomeMemory(outcome_memory, outcome_warmup, outcome_interactions)
         self.sensor_features = sensor_features
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
@@ -185,6 +197,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.std_learning_rate = float(std_learning_rate)
         self._exploration_rng: np.random.Generator | None = None
         self._trial_in_progress = False
+        self._outcome_model_used = False
         self._n_updates = 0
         self._n_trials_total = 0
 
@@ -234,7 +247,8 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space, self.action_space, self.lr_schedule, **self.policy_kwargs
         ).to(self.device)
-        self.sensor_dim = self._env_sensor_dim()
+        self.sensor_dim = self._env_dim("sensor_dim")
+        self.outcome_dim = self._env_dim("outcome_dim")
         self._check_trial_count()
         self.trial_buffer = TrialBuffer(self.n_trials, self.policy.n_params)
         self.rollout_buffer = None  # type: ignore[assignment]
@@ -243,15 +257,15 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         super().set_random_seed(seed)
         self._exploration_rng = np.random.default_rng(seed)
 
-    def _env_sensor_dim(self) -> int | None:
-        """d_s from the environment's ``sensor_dim`` attribute (None when it does not declare one)."""
+    def _env_dim(self, attribute: str) -> int | None:
+        """The environment's ``sensor_dim`` (d_s) or ``outcome_dim`` (p) attribute (None when it declares none)."""
         if self.env is None:
-            return getattr(self, "sensor_dim", None)
-        if not self.env.has_attr("sensor_dim"):  # (a missing attribute would kill a SubprocVecEnv worker)
+            return getattr(self, attribute, None)
+        if not self.env.has_attr(attribute):  # (a missing attribute would kill a SubprocVecEnv worker)
             return None
-        dims = set(self.env.get_attr("sensor_dim"))
+        dims = set(self.env.get_attr(attribute))
         if len(dims) != 1:
-            raise ValueError(f"env: sub-environments disagree on sensor_dim: {sorted(dims)}")
+            raise ValueError(f"env: sub-environments disagree on {attribute}: {sorted(dims)}")
         return int(dims.pop())
 
     def _decisions_per_trial(self) -> int | None:
@@ -271,6 +285,22 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 raise ValueError(
                     f"{what} needs sensor data, but the environment declares no sensors "
                     "(no positive `sensor_dim` attribute with features in info['sensors'])"
+                )
+        if self.outcome_memory.size:
+            if self.resample != "trial":
+                raise ValueError(
+                    f"outcome_memory={self.outcome_memory.size} needs one draw per trial (resample='trial'), "
+                    f"got {self.resample!r}"
+                )
+            if not self.outcome_dim:
+                raise ValueError(
+                    f"outcome_memory={self.outcome_memory.size} needs an outcome, but the environment declares none "
+                    "(no positive `outcome_dim` attribute with the outcome y in info['outcome'] and score -|y|^2)"
+                )
+            if self.outcome_memory.interactions > (self.sensor_dim or 0):
+                raise ValueError(
+                    f"outcome_interactions={self.outcome_memory.interactions} exceeds the environment's "
+                    f"sensor_dim={self.sensor_dim or 0}"
                 )
         T = self._decisions_per_trial()
         if T is None:  # unknown until the first trials: estimate() checks again
@@ -362,25 +392,52 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 f"trial {trial} (env {env_index}): info['sensors'] has {sensors.size} features, "
                 f"the environment declared sensor_dim={self.sensor_dim}"
             )
-        for done_recorder, done_sensors in draws.finish(env_index, (recorder, sensors)):  # a mirrored pair: both at once
+        outcome = self._trial_outcome(info, sum(recorder.rewards), trial, env_index) if self.outcome_memory.size else None
+        for done in draws.finish(env_index, (recorder, sensors, outcome)):  # a mirrored pair: both at once
             if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
-                self.trial_buffer.add(done_recorder, done_sensors)
+                self.trial_buffer.add(*done)
+
+    def _trial_outcome(self, info: dict[str, Any], score: float, trial: int, env_index: int) -> np.ndarray:
+        """info['outcome'], checked: finite, ``outcome_dim`` long, and -|y|^2 equal to the trial's score."""
+        if "outcome" not in info:
+            raise ValueError(f"trial {trial} (env {env_index}): outcome_memory needs info['outcome'], the env reported none")
+        outcome = np.asarray(info["outcome"], dtype=np.float64).reshape(-1)
+        _check_finite("info['outcome']", outcome, trial, env_index)
+        if outcome.size != self.outcome_dim:
+            raise ValueError(
+                f"trial {trial} (env {env_index}): info['outcome'] has {outcome.size} entries, "
+                f"the environment declared outcome_dim={self.outcome_dim}"
+            )
+        if not np.isclose(-float(outcome @ outcome), score, rtol=1e-6, atol=1e-6):
+            raise ValueError(
+                f"trial {trial} (env {env_index}): outcome_memory assumes the score is -|outcome|^2, "
+                f"but the score is {score!r} and info['outcome'] is {outcome.tolist()}"
+            )
+        return outcome
 
     # --- the update ---------------------------------------------------------------------------
 
     def train(self) -> None:
         """One hill-climbing step from the trials in the buffer."""
-        psi, rewards, sensors = self.trial_buffer.arrays()
-        sensors = expand_sensors(sensors, self.sensor_features)
+        psi, rewards, raw_sensors = self.trial_buffer.arrays()
+        sensors = expand_sensors(raw_sensors, self.sensor_features)
         psi_cov = self.trial_buffer.psi_cov
         assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
         options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
         if self.trial_reuse.size:
             options = {**options, "reuse_trials": self.trial_reuse.trials(self.policy.mean, std, psi.shape[1])}
-        uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
-        stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
+        slopes = self.outcome_memory.fit(std)
+        if slopes is not None:  # the chain rule through the outcome model replaces the estimator
+            outcomes, natural = self.trial_buffer.outcomes(), self.estimator in NATURAL_METHODS
+            stats = outcome_estimate(slopes, raw_sensors, outcomes, std, natural, self.mirrored)
+        else:
+            uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
+            stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
         self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
+        if self.outcome_memory.size:
+            self.outcome_memory.add(psi[:, 0] * std**2, raw_sensors, self.trial_buffer.outcomes())
+        self._outcome_model_used = slopes is not None
         old_theta = self.policy.mean
         self.trial_reuse.add(psi, rewards, sensors, old_theta, std)
         direction = ascent_direction(stats.gradient, std, self.estimator in NATURAL_METHODS, self.step_rule)
@@ -458,6 +515,9 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             self.logger.record(f"train/{name}", strength)
         if self.sensor_memory.size:
             self.logger.record("train/sensor_memory_trials", self.sensor_memory.n_trials)
+        if self.outcome_memory.size:
+            self.logger.record("train/outcome_memory_trials", self.outcome_memory.n_trials)
+            self.logger.record("train/outcome_model", int(self._outcome_model_used))
         if self.trial_reuse.size and np.isfinite(self.trial_reuse.effective_size):
             self.logger.record("train/reuse_ess", self.trial_reuse.effective_size)
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
