@@ -89,3 +89,31 @@ class SensedBumpsEnv(gym.Env):
         sensors = np.array([np.cos(17 * a[0]), np.sin(13 * a[1])])
         score = -float(np.sum((a - self.target) ** 2)) + 0.5 * sensors[0] - 0.3 * sensors[1]
         return np.zeros(1), score, True, False, {"sensors": sensors, "score": score}
+
+
+class MissEnv(gym.Env):
+    """One-step trials scored -|y|^2 of a 2-D outcome y = (a - target) (1 + 0.5 s) with the sensor s = cos(17 a_1).
+
+    Declares ``outcome_dim`` and reports ``info["outcome"]`` = y, for ``outcome_memory``; deterministic, so a saved
+    and reloaded model continues exactly. ``score_offset`` breaks the score = -|y|^2 contract (for the error test).
+    """
+
+    sensor_dim = 1
+    outcome_dim = 2
+
+    def __init__(self, score_offset: float = 0.0):
+        super().__init__()
+        self.target, self.score_offset = np.array([1.0, -0.5]), score_offset
+        self.action_space = spaces.Box(-10.0, 10.0, shape=(2,), dtype=np.float64)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float64)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        return np.zeros(1), {}
+
+    def step(self, action: np.ndarray):
+        a = np.asarray(action, dtype=np.float64)
+        s = np.cos(17 * a[1])
+        y = (a - self.target) * (1 + 0.5 * s)
+        score = -float(y @ y) + self.score_offset
+        return np.zeros(1), score, True, False, {"sensors": np.array([s]), "outcome": y, "score": score}

@@ -98,7 +98,7 @@ class OutcomeMemory:
         penalty[:K] = 0.0  # the intercepts follow the mean outcome, which moves at every step
         coefficients = np.linalg.solve(normal + np.diag(penalty), X.T @ Y)
         d_s = X.shape[1] - K - d - q * d
-        interactions = coefficients[K + d + d_s :].reshape(q, d, -1)
+        interactions = coefficients[K + d + d_s :].reshape(q, d, Y.shape[1])
         return OutcomeSlopes(coefficients[K : K + d], interactions, len(X))
 
     def _design(self, z: np.ndarray, sensors: np.ndarray, K: int, k: int) -> np.ndarray:
