@@ -46,7 +46,15 @@ VARIANTS: list[tuple[str, str, dict[str, Any]]] = [
     (
         "natural_sensor loo + memory 10",
         "natural_pg",
-        {"estimator": "natural_sensor", "ridge": "loo", "sensor_ridge": 0.0, "sensor_penalty": 0.0, "sensor_memory": 10},
+        # (outcome_memory 0: the fast Dart2 entry's gradient through the miss would replace the estimator)
+        {
+            "estimator": "natural_sensor",
+            "ridge": "loo",
+            "sensor_ridge": 0.0,
+            "sensor_penalty": 0.0,
+            "sensor_memory": 10,
+            "outcome_memory": 0,
+        },
     ),
 ]
 

@@ -84,12 +84,19 @@ Dart1-v0:
 # changed nothing (-0.03933 against -0.03930, paired p = 0.77), so the entry stays without it.
 # Momentum, exploration schedules and quadratic sensor features did not help (docs/peers.md). Session 17: 1 / 2 / 4 /
 # 5 / 6 powers of the release offset (env_kwargs release_degree) instead of 3 ended at -0.0412 to -0.0387 (none better).
+# Everything above is the score-only entry, which had sensor_memory: 10 where the two outcome_ lines are now.
+# Session 18: outcome_memory (beyond the thesis; it reads the signed miss, info["outcome"], which the peers do not
+# get): from the 6th update the step is the chain rule through the miss fitted on the last 5-6 updates' trials, with
+# the slope depending on the release offset (outcome_interactions 1). The natural_sensor regression (no sensor
+# memory) runs the first 5 updates. Seeds 300-339 -0.0329, 2400-2599 -0.0322 against -0.0382 / -0.0375 for the
+# score-only entry; held out (1000-1599) -0.0367 +- 0.0007 against ARS's -0.0399 +- 0.0006 (docs/peers.md).
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   estimator: natural_sensor
   ridge: loo
-  sensor_memory: 10
+  outcome_memory: 6
+  outcome_warmup: 5
   n_trials: 12
   exploration_std: 0.02
   learning_rate: 2.0
