@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from quiet_logs import share_log_folder
 
+from sb3_rsm.common.outcome_memory import OutcomeMemory, outcome_estimate
 from sb3_rsm.common.sensor_features import expand_sensors
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.estimators import NATURAL_METHODS, SENSOR_METHODS, estimate
@@ -71,6 +72,9 @@ CONFIGS: list[tuple[str, str, dict[str, Any], int]] = [
     ("rsm quadratic ridge=loo", "rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
     ("natural_rsm quadratic ridge=loo", "natural_rsm", {"quadratic": "diag", "ridge": "loo"}, 0),
     ("rsm mirrored quadratic ridge=loo", "rsm", {"mirrored": True, "quadratic": "diag", "ridge": "loo"}, 0),
+    # outcome_memory (it reads info["outcome"], not only the score): the chain rule through the outcome fitted on the
+    # K batches before, with the slope depending on the first q sensor features; n/a on tasks without an outcome
+    *((f"outcome memory 6, q = {q}", "outcome", {"outcome_interactions": q}, 6) for q in (0, 1, 2)),
 ]
 _ZOO_OPTIONS = ("ridge", "sensor_ridge", "sensor_penalty")
 
@@ -117,14 +121,20 @@ def errors_of(
     first: int,
     mirrored_batches: list | None = None,
     configs: list[str] | None = None,
+    outcomes: list[np.ndarray] | None = None,
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Squared error and cosine (z units) of every configuration on batches[first:], memories from the ones before.
 
     The ``mirrored`` configurations are applied to ``mirrored_batches`` (independent of ``batches``, so the same
-    references serve); ``configs`` keeps only the labels listed (and always "baseline", the ratios' reference)."""
+    references serve); ``configs`` keeps only the labels listed (and always "baseline", the ratios' reference);
+    the outcome rows need the batches' ``outcomes`` (n/a without)."""
     out = {}
     for label, method, raw_options, K in CONFIGS:
         if configs is not None and label not in configs and label != "baseline":
+            continue
+        if method == "outcome":
+            gradients = outcome_gradients(batches, outcomes, stds, first, K, raw_options["outcome_interactions"])
+            out[label] = squared_errors_and_cosines(gradients, references[first:], stds[first:])
             continue
         options = dict(options_of(env_id, raw_options))
         source = mirrored_batches if options.get("mirrored") else batches
@@ -161,6 +171,37 @@ def errors_of(
     return out
 
 
+def outcome_gradients(
+    batches: list, outcomes: list[np.ndarray] | None, stds: list[np.ndarray], first: int, K: int, q: int
+) -> np.ndarray | None:
+    """The ``outcome_memory=K`` gradient (per parameter) of each batch from ``first`` on, as training computes it;
+    None when the task reports no outcome, has fewer than q sensor features or one trial has several decisions."""
+    if outcomes is None or batches[0][2].shape[1] < q or batches[0][0].shape[1] != 1:
+        return None
+    gradients = []
+    for b in range(first, len(batches)):
+        memory = OutcomeMemory(K, K, q)
+        for j in range(max(0, b - K), b):
+            memory.add(batches[j][0][:, 0] * stds[j] ** 2, batches[j][2], outcomes[j])
+        slopes = memory.fit(stds[b])
+        if slopes is None:
+            return None
+        estimate_b = outcome_estimate(slopes, batches[b][2], outcomes[b], stds[b], natural=False, mirrored=False)
+        gradients.append(estimate_b.gradient)
+    return np.array(gradients)
+
+
+def squared_errors_and_cosines(
+    gradients: np.ndarray | None, references: np.ndarray, stds: list[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per batch, |z - z_ref|^2 and the cosine of z with z_ref, in exploration-std units (nan: not applicable)."""
+    if gradients is None:
+        return np.array([np.nan]), np.array([np.nan])
+    z, z_ref = np.array(stds) * gradients, np.array(stds) * references
+    cos = np.sum(z * z_ref, axis=1) / np.maximum(np.linalg.norm(z, axis=1) * np.linalg.norm(z_ref, axis=1), 1e-300)
+    return np.sum((z - z_ref) ** 2, axis=1), cos
+
+
 def fixed_policy(
     env_id: str, policy: str, n_batches: int, seed: int, configs: list[str] | None = None
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -176,7 +217,11 @@ def fixed_policy(
 
             total_cov = gym.make(env_id).unwrapped.total_cov(np.diag(s["std"] ** 2))
         theta = partly_learned_policy(family, theta, total_cov)
-    batches = collect_batches(env_id, {}, theta, s["std"], s["n"], K_MAX + n_batches, s["resample"], seed)
+    with_outcomes = has_outcome(env_id) and s["resample"] == "trial"
+    n_collected = K_MAX + n_batches
+    batches = collect_batches(env_id, {}, theta, s["std"], s["n"], n_collected, s["resample"], seed, outcomes=with_outcomes)
+    outcomes = [b[3] for b in batches] if with_outcomes else None
+    batches = [b[:3] for b in batches]
     mirrored = None
     if any(o.get("mirrored") and (configs is None or label in configs) for label, _, o, _ in CONFIGS):
         even = s["n"] - s["n"] % 2
@@ -188,7 +233,15 @@ def fixed_policy(
         references = np.tile(exact_reference(env_id, theta, s["std"]), (len(batches), 1))
     else:
         references = np.array([pooled_reference(batches, j, s["std"]) for j in range(len(batches))])
-    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX, mirrored, configs)
+    return errors_of(env_id, batches, references, [s["std"]] * len(batches), K_MAX, mirrored, configs, outcomes)
+
+
+def has_outcome(env_id: str) -> bool:
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    return bool(getattr(gym.make(env_id).unwrapped, "outcome_dim", 0))
 
 
 # (label, estimator, options); every "reuse" row sees the REUSE_K batches drawn along a path of steps towards theta

@@ -92,6 +92,8 @@ def test_benchmark_gradient_quality():
     out = _run("benchmarks/gradient_quality.py", "--tasks", "Cannon1-v0", "--batches", "2", "--policies", "initial")
     assert "### Cannon1-v0, initial policy" in out
     assert "| baseline | 1.00 |" in out  # the reference row against itself
+    outcome_row = next(line for line in out.splitlines() if line.startswith("| outcome memory 6, q = 2 |"))
+    assert "n/a" not in outcome_row  # Cannon1 reports its miss, and has the two sensor features q = 2 needs
 
 
 def test_benchmark_sensor_memory():

@@ -97,9 +97,11 @@ def collect_batches(
     resample: str,
     seed: int,
     mirrored: bool = False,
-) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    outcomes: bool = False,
+) -> list[tuple[np.ndarray, ...]]:
     """``n_batches`` batches (psi (n, T, d), rewards (n, T), sensors (n, d_s)) at a fixed policy
-    (``mirrored``: in antithetic pairs, rows 2k and 2k + 1).
+    (``mirrored``: in antithetic pairs, rows 2k and 2k + 1; ``outcomes``: each batch also has the trials'
+    ``info["outcome"]``, (n, p), as a fourth array).
 
     The trials come from the algorithms' own trial collection (a :class:`~sb3_rsm.REINFORCE` whose policy
     never moves), so the study measures exactly what training sees: the exploration draws, the clipping of
@@ -121,6 +123,8 @@ def collect_batches(
         exploration_std=np.asarray(exploration_std, dtype=np.float64),
         resample=resample,
         mirrored=mirrored,
+        outcome_memory=int(outcomes),  # (only so that the buffer keeps the outcomes: no update is made)
+        outcome_interactions=0,
         policy_kwargs={"initial_mean": np.asarray(theta, dtype=np.float64)},
         seed=seed,
     )
@@ -128,7 +132,8 @@ def collect_batches(
     batches = []
     for _ in range(n_batches):
         model.collect_rollouts(model.env, callback, model.rollout_buffer, 0)  # type: ignore[arg-type]
-        batches.append(model.trial_buffer.arrays())
+        outcome = (model.trial_buffer.outcomes(),) if outcomes else ()
+        batches.append((*model.trial_buffer.arrays(), *outcome))
     model.env.close()  # type: ignore[union-attr]
     return batches
 
