@@ -38,13 +38,21 @@ Cannon0-v0:
 # quadratic RSM with reuse were not better) and confirmed on fresh seeds 140-179 (-1960 +- 143 against -2486 +- 467,
 # p = 0.03). peers.py's held-out seeds 10-49 with the entry before: -2077 +- 140.
 # peers.py's held-out seeds with this entry: -1937 +- 91 on 10-99 (ARS -2045 +- 87, overlapping) and -1884 +- 31 on
-# 1000-1399 (ARS -2039 +- 56, apart).
+# 1000-1399 (ARS -2039 +- 56, apart). That was the score-only entry: the three outcome_ lines were not there.
+# Session 18: outcome_memory (beyond the thesis; it reads the signed miss, info["outcome"], which the peers do not
+# get): from the 6th update the step is the chain rule through the miss fitted on the last 5-10 updates' trials,
+# with the slope depending on both sensors (q = 2). Seeds 300-339: K = 6 / 10, q = 0 / 2, warm-up 3 / 5, lin_1.4 /
+# lin_3 all -1727 to -1800 against -1858 (K = 10, warm-up 5, q = 2: -1737, p = 0.01); fresh seeds 400-599: -1768
+# against -1914 (p = 6e-8, ahead on 132 of 200). Held out (1000-1399): -1768 +- 14 against ARS's -2039 +- 56.
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
   estimator: baseline
   sensor_memory: 5
   sensor_features: quadratic
+  outcome_memory: 10
+  outcome_warmup: 5
+  outcome_interactions: 2
   n_trials: 5
   exploration_std: [0.632, 1.264]
   learning_rate: lin_2.0
