@@ -65,14 +65,8 @@ class FaultyEnv(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
 
-class SensedBumpsEnv(gym.Env):
-    """One-step trials; score -|a - target|^2 + 0.5 s_1 - 0.3 s_2 with s = (cos 17 a_1, sin 13 a_2) reported as sensors.
-
-    Deterministic (no random stream of its own), so a saved and reloaded model continues exactly; the sensors
-    explain fast ripples of the score, which is what the sensor memory learns.
-    """
-
-    sensor_dim = 2
+class _OneStepPlanEnv(gym.Env):
+    """One-step trials of a 2-D plan a with the target (1, -0.5); no random stream, no observation to speak of."""
 
     def __init__(self):
         super().__init__()
@@ -84,6 +78,16 @@ class SensedBumpsEnv(gym.Env):
         super().reset(seed=seed)
         return np.zeros(1), {}
 
+
+class SensedBumpsEnv(_OneStepPlanEnv):
+    """One-step trials; score -|a - target|^2 + 0.5 s_1 - 0.3 s_2 with s = (cos 17 a_1, sin 13 a_2) reported as sensors.
+
+    Deterministic (no random stream of its own), so a saved and reloaded model continues exactly; the sensors
+    explain fast ripples of the score, which is what the sensor memory learns.
+    """
+
+    sensor_dim = 2
+
     def step(self, action: np.ndarray):
         a = np.asarray(action, dtype=np.float64)
         sensors = np.array([np.cos(17 * a[0]), np.sin(13 * a[1])])
@@ -91,7 +95,7 @@ class SensedBumpsEnv(gym.Env):
         return np.zeros(1), score, True, False, {"sensors": sensors, "score": score}
 
 
-class MissEnv(gym.Env):
+class MissEnv(_OneStepPlanEnv):
     """One-step trials scored -|y|^2 of a 2-D outcome y = (a - target) (1 + 0.5 s) with the sensor s = cos(17 a_1).
 
     Declares ``outcome_dim`` and reports ``info["outcome"]`` = y, for ``outcome_memory``; deterministic, so a saved
@@ -103,13 +107,7 @@ class MissEnv(gym.Env):
 
     def __init__(self, score_offset: float = 0.0):
         super().__init__()
-        self.target, self.score_offset = np.array([1.0, -0.5]), score_offset
-        self.action_space = spaces.Box(-10.0, 10.0, shape=(2,), dtype=np.float64)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float64)
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        return np.zeros(1), {}
+        self.score_offset = score_offset
 
     def step(self, action: np.ndarray):
         a = np.asarray(action, dtype=np.float64)
