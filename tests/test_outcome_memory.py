@@ -128,18 +128,18 @@ def test_tasks_report_an_outcome_whose_negated_square_is_the_score(env_id):
         assert info["score"] == -(info["outcome"][0] ** 2) and np.isclose(reward, info["score"])
 
 
-def make(memory=3, warmup=2, seed=0, env=None, cls=NaturalPG, estimator="natural_baseline", learning_rate=0.3, **kwargs):
+def make(memory=3, warmup=2, env=None, cls=NaturalPG, estimator="natural_baseline", learning_rate=0.3, n_trials=8, **kwargs):
     return cls(
         "ConstantPolicy",
         env or DummyVecEnv([MissEnv]),
         estimator=estimator,
-        n_trials=8,
+        n_trials=n_trials,
         exploration_std=0.05,
         learning_rate=learning_rate,
         outcome_memory=memory,
         outcome_warmup=warmup,
         policy_kwargs={"initial_mean": [0.0, 0.0]},
-        seed=seed,
+        seed=0,
         **kwargs,
     )
 
@@ -229,6 +229,7 @@ def test_zero_memory_reads_no_outcome():
         ({"env": DummyVecEnv([SensedBumpsEnv])}, "declares none .no positive `outcome_dim`"),
         ({"resample": "step"}, "needs one draw per trial"),
         ({"outcome_interactions": 2}, "outcome_interactions=2 exceeds the environment's sensor_dim=1"),
+        ({"warmup": 1, "n_trials": 4}, r"outcome_warmup=1 updates of n_trials=4 are too few .* it needs 8 trials"),
     ],
 )
 def test_settings_the_environment_cannot_serve_are_refused(make_kwargs, message):

@@ -300,7 +300,14 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
             if self.outcome_memory.interactions > (self.sensor_dim or 0):
                 raise ValueError(
                     f"outcome_interactions={self.outcome_memory.interactions} exceeds the environment's "
-                    f"sensor_dim={self.sensor_dim or 0}"
+                    f"sensor_dim={self.sensor_dim or 0} (outcome_interactions=0 fits a slope that ignores the sensors)"
+                )
+            needed = self.outcome_memory.trials_needed(self.policy.n_params, self.sensor_dim or 0)
+            if self.n_trials * self.outcome_memory.warmup < needed:
+                raise ValueError(
+                    f"outcome_warmup={self.outcome_memory.warmup} updates of n_trials={self.n_trials} are too few for "
+                    f"the outcome fit with d={self.policy.n_params}, d_s={self.sensor_dim or 0} and "
+                    f"outcome_interactions={self.outcome_memory.interactions}: it needs {needed} trials"
                 )
         T = self._decisions_per_trial()
         if T is None:  # unknown until the first trials: estimate() checks again

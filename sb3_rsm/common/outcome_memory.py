@@ -74,6 +74,10 @@ class OutcomeMemory:
         # per update: the perturbations epsilon (n, d) in parameter units, sensors (n, d_s), outcomes (n, p)
         self.updates: deque[tuple[np.ndarray, np.ndarray, np.ndarray]] = deque(maxlen=max(self.size, 1))
 
+    def trials_needed(self, d: int, d_s: int) -> int:
+        """The trials the first fit (``warmup`` updates) needs: two more than its coefficients."""
+        return self.warmup + d + d_s + self.interactions * d + 2
+
     @property
     def n_trials(self) -> int:
         return sum(len(y) for _, _, y in self.updates) if self.size else 0
@@ -91,7 +95,7 @@ class OutcomeMemory:
         K, d, q = len(self.updates), len(std), self.interactions
         rows = [self._design(eps / std, s, K, k) for k, (eps, s, _) in enumerate(self.updates)]
         X, Y = np.vstack(rows), np.vstack([y for _, _, y in self.updates])
-        if len(X) < X.shape[1] + 2:
+        if len(X) < X.shape[1] + 2:  # (the algorithm checks that the warm-up's trials suffice)
             return None
         normal = X.T @ X
         penalty = np.full(X.shape[1], OUTCOME_RIDGE * float(np.mean(np.diag(normal))))
