@@ -182,6 +182,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self.sensor_memory = SensorMemory(sensor_memory, sensor_memory_decay)
         check_sensor_features(sensor_features)
         self.outcome_memory = OutcomeMemory(outcome_memory, outcome_warmup, outcome_interactions)
+        self.keep_outcomes = bool(outcome_memory)  # the trial buffer keeps info['outcome'] (studies of trials may set it)
         self.sensor_features = sensor_features
         self.n_trials = int(n_trials)
         self.exploration_std = exploration_std
@@ -399,7 +400,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
                 f"trial {trial} (env {env_index}): info['sensors'] has {sensors.size} features, "
                 f"the environment declared sensor_dim={self.sensor_dim}"
             )
-        outcome = self._trial_outcome(info, sum(recorder.rewards), trial, env_index) if self.outcome_memory.size else None
+        outcome = self._trial_outcome(info, sum(recorder.rewards), trial, env_index) if self.keep_outcomes else None
         for done in draws.finish(env_index, (recorder, sensors, outcome)):  # a mirrored pair: both at once
             if not self.trial_buffer.full:  # surplus trials of the last round are honest samples we do not need
                 self.trial_buffer.add(*done)

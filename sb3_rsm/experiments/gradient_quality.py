@@ -123,11 +123,10 @@ def collect_batches(
         exploration_std=np.asarray(exploration_std, dtype=np.float64),
         resample=resample,
         mirrored=mirrored,
-        outcome_memory=int(outcomes),  # (only so that the buffer keeps the outcomes: no update is made)
-        outcome_interactions=0,
         policy_kwargs={"initial_mean": np.asarray(theta, dtype=np.float64)},
         seed=seed,
     )
+    model.keep_outcomes = outcomes
     _, callback = model._setup_learn(total_timesteps=1 << 62, callback=None)
     batches = []
     for _ in range(n_batches):
