@@ -93,10 +93,19 @@ Dart0-v0:
 # 0.5 / 1 std at exploration 0.02, mirrored; seeds 300-339): -0.00250 / -0.00277 against -0.00229 (p = 0.09 / 0.003).
 # The score shaped per batch with a throwaway patch (seeds 300-339): centred ranks, the absolute miss and the worst
 # scores winsorized end at -0.00226 / -0.00227 / -0.00225 against -0.00229 (p > 0.2). Nothing was taken.
+# Everything above is the score-only entry, without the three outcome_ lines (held out, seeds 1000-1399: -0.002351
+# +- 0.000045 against ARS's -0.002451 +- 0.000032). Session 18: outcome_memory (beyond the thesis; it reads the
+# signed miss, info["outcome"], which the peers do not get), the slope depending on the first velocity-error feature
+# (q = 1). Seeds 300-339: K = 6 from the 6th update -0.00222 (q = 0, p = 0.25) and -0.00217 (q = 1, p = 0.08), K = 10
+# -0.00226 (q = 0), against -0.00229; fresh seeds 600-799: q = 1 -0.00223 against -0.00231 (paired p = 0.005, ahead
+# on 112 of 200). Held out (1000-1399): -0.002283 +- 0.000028 against ARS's -0.002451 +- 0.000032.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
   estimator: baseline
+  outcome_memory: 6
+  outcome_warmup: 5
+  outcome_interactions: 1
   n_trials: 12
   exploration_std: 0.01
   learning_rate: 3.0
