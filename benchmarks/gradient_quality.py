@@ -7,7 +7,9 @@ Fixed policies (the zoo configs' initial plan, and half-way to a known good plan
 batches of the thesis's n trials are collected by the algorithms' own trial collection
 (:func:`sb3_rsm.experiments.gradient_quality.collect_batches`). Every configuration is applied to the same
 last B batches, the memory variants with the K batches before each one in their memory, exactly as
-``sensor_memory=K`` does in training (:func:`sb3_rsm.common.sensor_memory.options_with_memory`).
+``sensor_memory=K`` does in training (:func:`sb3_rsm.common.sensor_memory.options_with_memory`). The
+``outcome memory`` rows (tasks that report ``info["outcome"]``) fit the outcome on those K batches as
+``outcome_memory=K`` does and take the chain-rule gradient on the evaluated batch.
 
 ``--along-runs``: the batches of real learning runs (REINFORCE's baseline with ``sensor_memory=10`` on the
 zoo's settings), so the memory holds trials of older policies; the reference at each step's policy comes
