@@ -343,7 +343,8 @@ def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: i
     print("|---|---|---|---|")
     for label, (sq, cos) in result.items():
         if np.isnan(sq).any():
-            print(f"| {label} | n/a (the estimator does not run with these options at this n) | | |")
+            why = "no outcome, fewer sensor features than q, or several decisions" if label.startswith("outcome") else ""
+            print(f"| {label} | n/a ({why or 'the estimator does not run with these options at this n'}) | | |")
             continue
         boot = base[picks].mean(axis=1) / sq[picks].mean(axis=1)
         low, high = np.percentile(boot, [2.5, 97.5])
