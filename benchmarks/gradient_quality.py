@@ -150,7 +150,8 @@ def errors_of(
             return None if b is None else (b[0], b[1], expand_sensors(b[2], features))
 
         expanded, source = [expand(b) for b in batches], [expand(b) for b in source]
-        sq, cos = [], []
+        per_batch: list[np.ndarray] = []
+        applicable = True
         for b in range(first, len(batches)):
             memory = SensorMemory(K, decay)
             for j in range(max(0, b - K), b):
@@ -162,14 +163,10 @@ def errors_of(
             try:
                 g = estimate(method, psi, rewards, np.diag(std**-2), sensors if uses_sensors else None, **opts)
             except ValueError:  # e.g. too few trials for this estimator with these options: not applicable
-                sq, cos = [np.nan], [np.nan]
+                applicable = False
                 break
-            if method in NATURAL_METHODS:
-                g = g * psi.shape[1] / std**2  # natural -> plain with F = T Sigma_e^-1
-            z, z_ref = std * g, std * references[b]
-            sq.append(float(np.sum((z - z_ref) ** 2)))
-            cos.append(float(z @ z_ref / max(np.linalg.norm(z) * np.linalg.norm(z_ref), 1e-300)))
-        out[label] = (np.array(sq), np.array(cos))
+            per_batch.append(g * psi.shape[1] / std**2 if method in NATURAL_METHODS else g)  # F = T Sigma_e^-1
+        out[label] = squared_errors_and_cosines(np.array(per_batch) if applicable else None, references[first:], stds[first:])
     return out
 
 

@@ -30,7 +30,14 @@ from sb3_rsm.common.reuse import TrialReuse
 from sb3_rsm.common.sensor_features import check_sensor_features, expand_sensors, feature_dim
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
 from sb3_rsm.common.step_rules import STEP_RULES, StepLengthAdaptation, ascent_direction, limit_step
-from sb3_rsm.estimators import NATURAL_METHODS, REUSE_METHODS, SENSOR_METHODS, estimate_with_stats, min_trials
+from sb3_rsm.estimators import (
+    NATURAL_METHODS,
+    REUSE_METHODS,
+    SENSOR_METHODS,
+    GradientEstimate,
+    estimate_with_stats,
+    min_trials,
+)
 from sb3_rsm.estimators._batch import parse_options
 
 SelfEpisodic = TypeVar("SelfEpisodic", bound="EpisodicPolicyGradient")
@@ -432,19 +439,16 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         psi_cov = self.trial_buffer.psi_cov
         assert psi_cov is not None, "collect_rollouts() sets the eligibilities' covariance"
         std = self.policy.exploration_std
-        options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
-        if self.trial_reuse.size:
-            options = {**options, "reuse_trials": self.trial_reuse.trials(self.policy.mean, std, psi.shape[1])}
         slopes = self.outcome_memory.fit(std)
-        if slopes is not None:  # the chain rule through the outcome model replaces the estimator
-            outcomes, natural = self.trial_buffer.outcomes(), self.estimator in NATURAL_METHODS
+        outcomes = self.trial_buffer.outcomes() if self.outcome_memory.size else None
+        if slopes is not None and outcomes is not None:  # the chain rule through the outcome model replaces the estimator
+            natural = self.estimator in NATURAL_METHODS
             stats = outcome_estimate(slopes, raw_sensors, outcomes, std, natural, self.mirrored)
         else:
-            uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
-            stats = estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
+            stats = self._estimate(psi, rewards, sensors, psi_cov, std)
         self.sensor_memory.add(psi, rewards, sensors, std)  # after the estimate: a batch never enters its own h
-        if self.outcome_memory.size:
-            self.outcome_memory.add(psi[:, 0] * std**2, raw_sensors, self.trial_buffer.outcomes())
+        if outcomes is not None:
+            self.outcome_memory.add(psi[:, 0] * std**2, raw_sensors, outcomes)
         self._outcome_model_used = slopes is not None
         old_theta = self.policy.mean
         self.trial_reuse.add(psi, rewards, sensors, old_theta, std)
@@ -469,6 +473,16 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         self._n_updates += 1
         self._n_trials_total += self.trial_buffer.size
         self._log_update(stats, direction, step, std)
+
+    def _estimate(
+        self, psi: np.ndarray, rewards: np.ndarray, sensors: np.ndarray, psi_cov: np.ndarray, std: np.ndarray
+    ) -> GradientEstimate:
+        """The estimator's gradient, with the sensor memory's prior and the reused trials when they are on."""
+        options = options_with_memory(self.sensor_memory, self.estimator, self.estimator_options)
+        if self.trial_reuse.size:
+            options = {**options, "reuse_trials": self.trial_reuse.trials(self.policy.mean, std, psi.shape[1])}
+        uses_sensors = self.estimator in SENSOR_METHODS or self.sensor_memory.size > 0
+        return estimate_with_stats(self.estimator, psi, rewards, psi_cov, sensors if uses_sensors else None, **options)
 
     def _adapt_step_length(self, direction: np.ndarray, std: np.ndarray) -> tuple[np.ndarray, float]:
         """The ``"adaptive"`` rule: the unit step times its multiplier, and the factor for the exploration std.
@@ -526,7 +540,7 @@ class EpisodicPolicyGradient(OnPolicyAlgorithm):
         if self.outcome_memory.size:
             self.logger.record("train/outcome_memory_trials", self.outcome_memory.n_trials)
             self.logger.record("train/outcome_model", int(self._outcome_model_used))
-        if self.trial_reuse.size and np.isfinite(self.trial_reuse.effective_size):
+        if self.trial_reuse.size and not self._outcome_model_used and np.isfinite(self.trial_reuse.effective_size):
             self.logger.record("train/reuse_ess", self.trial_reuse.effective_size)
         self.logger.record("train/step_in_stds", float(np.linalg.norm(step / std)))
         if self.step_length is not None:
