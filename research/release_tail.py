@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from envs.dart.dart_env import NOMINAL_RELEASE_TIME, RELEASE_TIME_STD
+from envs.dart.arm import NOMINAL_RELEASE_TIME, RELEASE_TIME_STD
 from research.smoothed_scores import spread_plans
 from research.valley_gradient import labelled_runs
 

@@ -13,14 +13,8 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401  (registers the ids)
 from envs.dart import DEFAULT_KNOTS, GOOD_KNOTS, DartEnv
-from envs.dart.dart_env import (
-    BOARD_CENTRE_HEIGHT,
-    BOARD_DISTANCE,
-    COCKED_POSTURE,
-    KNOT_TIMES,
-    MISS_CAP,
-    NOMINAL_RELEASE_TIME,
-)
+from envs.dart.arm import COCKED_POSTURE, KNOT_TIMES, NOMINAL_RELEASE_TIME
+from envs.dart.dart_env import BOARD_CENTRE_HEIGHT, BOARD_DISTANCE, MISS_CAP
 from envs.dart.flight import fly_to_board
 from envs.dart.path import SplinePath
 

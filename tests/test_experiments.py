@@ -176,8 +176,11 @@ def test_unavailable_tasks_are_reported_not_run(tmp_path, monkeypatch):
     assert (tmp_path / "fig5_7.png").exists()
 
 
-def test_ray_backend_local_runtime(tmp_path):
-    pytest.importorskip("ray")
+@pytest.mark.xdist_group("ray")
+def test_ray_backend_on_a_running_runtime(ray_runtime, tmp_path):
+    """The Ray backend runs on the runtime it finds (the session's), and leaves it running."""
+    import ray
+
     _, jobs = _cannon_jobs()
     jobs = [j for j in jobs if j.run == 0]
     store = ResultStore(tmp_path)
@@ -188,6 +191,7 @@ def test_ray_backend_local_runtime(tmp_path):
     run_jobs(jobs, local, workers=2, progress=False)
     for job in jobs:  # the same seeds give the same runs on either backend
         assert store.load(job)["scores"] == local.load(job)["scores"]
+    assert ray.is_initialized()
 
 
 def test_a_bad_learning_rate_is_a_config_error_of_its_cell(tmp_path):

@@ -6,6 +6,8 @@ run is deterministic, so a failure means the behaviour changed, not bad luck.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 from stable_baselines3.common.callbacks import BaseCallback
@@ -36,11 +38,17 @@ class _RecordMeans(BaseCallback):
         return True
 
 
+@functools.lru_cache(maxsize=2)
+def _optimum_value(variant: int) -> float:
+    """V* of the variant at the thesis's exploration (one optimisation per test process)."""
+    return optimal_policy(total_noise_cov(variant, SIGMA_E[variant])).value
+
+
 def _learning_curve(cls, variant: int, estimator: str, learning_rate, seed: int) -> np.ndarray:
     """Exact V(theta)/V* after each of the 30 hill-climbing steps (>= 1; 1 is optimal)."""
     sigma_e = SIGMA_E[variant]
     cov = total_noise_cov(variant, sigma_e)
-    v_star = optimal_policy(cov).value
+    v_star = _optimum_value(variant)
     model = cls("ConstantPolicy", f"Cannon{variant}-v0", estimator=estimator, n_trials=N_TRIALS,
                 exploration_std=np.sqrt(np.diag(sigma_e)), learning_rate=learning_rate, step_rule="normalized",
                 policy_kwargs=dict(initial_mean=INITIAL_POLICY), seed=seed)  # fmt: skip

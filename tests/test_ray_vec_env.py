@@ -1,7 +1,7 @@
 """RayVecEnv gives exactly what DummyVecEnv gives, through actor faults, make_vec_env, rl-zoo3 and the experiments.
 
-One local Ray runtime (2 CPUs, no dashboard) serves the module. Starting an actor costs a few seconds (it imports
-MuJoCo, SB3 and torch), so each test builds few of them and checks many things on each.
+One local Ray runtime (2 CPUs, no dashboard; ``tests/conftest.py``) serves the test process. Starting an actor costs
+a few seconds (it imports MuJoCo, SB3 and torch), so each test builds few of them and checks many things on each.
 """
 
 from __future__ import annotations
@@ -34,33 +34,18 @@ ROOT = Path(__file__).resolve().parents[1]
 NO_RAY = "needs Ray: pip install 'sb3-rsm[distributed]'"
 
 
+pytestmark = pytest.mark.xdist_group("ray")  # one process runs the Ray tests (tests/conftest.py)
+
+
 @pytest.fixture(scope="module")
-def ray_runtime() -> Any:
-    """A local Ray runtime of its own (``address="local"``: never another process's), for the whole module; this
-    module's environment functions and wrappers go to the actors by value."""
-    ray = pytest.importorskip("ray", reason=NO_RAY)
+def ray_runtime(ray_runtime: Any) -> Any:
+    """The session's Ray runtime (``tests/conftest.py``), with this module's environment functions and wrappers sent
+    to the actors by value."""
     from ray import cloudpickle
 
-    from tests import toy_envs
-
-    for module in (sys.modules[__name__], toy_envs):  # the actors cannot import the test files by name
-        cloudpickle.register_pickle_by_value(module)
-    # the workers import this checkout, and run at the priority of the tests (Ray's default is nice 15)
-    workers = {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), "RAY_worker_niceness": "0"}
-    saved = {name: os.environ.get(name) for name in workers}
-    os.environ.update(workers)
-    try:
-        context = ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                del os.environ[name]
-            else:
-                os.environ[name] = value
-    yield context
-    ray.shutdown()
-    for module in (sys.modules[__name__], toy_envs):
-        cloudpickle.unregister_pickle_by_value(module)
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    yield ray_runtime
+    cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
 
 
 class SlowStep(gym.Wrapper):

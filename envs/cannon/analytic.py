@@ -8,6 +8,7 @@ approximate optimum (eq. 3.3). Their ``cov`` is the total noise covariance aroun
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -23,6 +24,16 @@ DEFAULT_N_POINTS: int = 24
 """Default Gauss-Hermite points per axis of :func:`expected_score` (see its docstring for the accuracy)."""
 
 
+@functools.lru_cache(maxsize=8)
+def _gauss_hermite(n: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The n Gauss-Hermite nodes and weights for the standard normal (weights summing to 1), computed once per n."""
+    x, w = hermegauss(n)  # weight exp(-x^2 / 2); sum(w) = sqrt(2 pi)
+    x.setflags(write=False)
+    w = w / np.sqrt(2.0 * np.pi)
+    w.setflags(write=False)
+    return x, w
+
+
 def _quadrature(
     pi: NDArray[np.float64], cov: NDArray[np.float64], n: int
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
@@ -32,8 +43,7 @@ def _quadrature(
     normalised product weights, shape (n, n). The angle depends on the first standard-normal coordinate only
     (lower-triangular factor), the speed on both.
     """
-    x, w = hermegauss(n)  # weight exp(-x^2 / 2); sum(w) = sqrt(2 pi)
-    w = w / np.sqrt(2.0 * np.pi)
+    x, w = _gauss_hermite(n)
     lf = _psd_cholesky(cov)
     theta = (pi[..., 0, None, None] + lf[0, 0] * x[:, None]) * _DEG
     speed = pi[..., 1, None, None] + lf[1, 0] * x[:, None] + lf[1, 1] * x[None, :]

@@ -13,7 +13,8 @@ import functools
 import numpy as np
 
 from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
-from envs.dart.dart_env import DEFAULT_KNOTS, ENCODINGS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
+from envs.dart.arm import DEFAULT_KNOTS
+from envs.dart.dart_env import ENCODINGS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
 
 __all__ = ["ENCODING_ROWS", "SETTINGS", "encoding_statistics", "encoding_table", "score_statistics", "trial_scores"]
 

@@ -71,7 +71,7 @@ and ``"commanded_torque"`` (the noise-free PD torques at those samples), so othe
 
 * ``"vpe"`` (Dart1's default): the velocity prediction error of eq. 5.6-5.8. The sensed angles are
   differentiated by a Savitzky-Golay filter (9 samples, quadratic), the next velocity is predicted from the sensed
-  state and the commanded torque with the eq. 5.7 regression (:func:`fit_dart_dynamics`, fitted once per process
+  state and the commanded torque with the eq. 5.7 regression (:func:`envs.dart.arm.fit_dart_dynamics`, fitted once per process
   at first use from MuJoCo's exact ``M^-1``, ``M^-1 g``, ``M^-1 c`` at states of noisy trials around the default
   policy; ``dynamics="exact"`` swaps in MuJoCo's dynamics), and each joint's error curve is projected on
   ``n_rbf`` = 3 unit-peak Gaussians (centres 1/30, 1/10, 1/6 s, width 1/30 s), joint-major: 9 features. Only the
@@ -107,10 +107,8 @@ sensor_noise_std=0.002, actuator_noise_scale=1.0, width=480, height=360)``; ``va
 * v0: initial version (MuJoCo port of the thesis's SD/Fast model).
 """
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Self
 
 import mujoco
@@ -119,45 +117,40 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from envs._checks import check_count, check_nonnegative, check_variant
-from envs._mujoco.dynamics import ExactDynamics, JointDynamics, RegressionDynamics
-from envs._mujoco.ou_noise import OUParams, ou_from_normals, sample_ou
+from envs._mujoco.dynamics import ExactDynamics, JointDynamics
+from envs._mujoco.ou_noise import OUParams, ou_from_normals
 from envs._mujoco.pd_control import NoisyPDActuation
-from envs._mujoco.rollout import BatchRollout
 from envs._mujoco.segment_env import SegmentMujocoEnv, SegmentPlan
 from envs._mujoco.sensors import GaussianRBFs, SavitzkyGolayDifferentiator, VelocityErrorEncoder
+from envs.dart.arm import (
+    ADDITIVE_NOISE,
+    ASSET_PATH,
+    COCKED_POSTURE,
+    JOINTS,
+    KNOT_TIMES,
+    MULTIPLICATIVE_NOISE,
+    N_KNOTS,
+    NOMINAL_RELEASE_TIME,
+    RELEASE_CLIP,
+    RELEASE_TIME_STD,
+    fit_dart_dynamics,
+)
 from envs.dart.flight import Flight, fly_to_board
 from envs.dart.path import SplinePath
 
 __all__ = [
-    "ADDITIVE_NOISE",
-    "ASSET_PATH",
     "BOARD_CENTRE_HEIGHT",
     "BOARD_DISTANCE",
-    "COCKED_POSTURE",
     "DEFAULT_ENCODINGS",
-    "DEFAULT_KNOTS",
     "ENCODINGS",
     "EXPLORATION_STD",
     "GOOD_KNOTS",
     "MISS_CAP",
-    "MULTIPLICATIVE_NOISE",
-    "NOMINAL_RELEASE_TIME",
-    "RELEASE_TIME_STD",
     "SENSOR_NOISE_STD",
     "DartEnv",
-    "fit_dart_dynamics",
     "release_features",
 ]
 
-ASSET_PATH = Path(__file__).with_name("assets") / "dart_arm.xml"
-JOINTS = ("shoulder", "elbow", "wrist")
-
-NOMINAL_RELEASE_TIME = 0.2
-"""Nominal release time (s); the last knot is placed there."""
-N_KNOTS = 3
-KNOT_TIMES = NOMINAL_RELEASE_TIME * np.arange(1, N_KNOTS + 1) / N_KNOTS
-COCKED_POSTURE = np.array([0.35, 2.0, 0.7])
-"""Fixed starting posture (shoulder, elbow, wrist; rad), at rest."""
 BOARD_DISTANCE = 2.37
 """Horizontal distance from the shoulder to the board's plane (m)."""
 BOARD_CENTRE_HEIGHT = 1.73
@@ -168,17 +161,9 @@ MISS_CAP = 1.0
 Below the bull's-eye's height (1.73 m), so a dart that lands on the floor just short of the board scores what one
 just above the floor at the board's plane scores: the score is continuous in the action and the release time."""
 
-DEFAULT_KNOTS = np.array([0.32, 0.42, 0.44, 1.80, 1.77, 1.12, 0.58, 0.27, -0.23])
-"""The default initial policy (knots joint-major: shoulder 1..3, elbow 1..3, wrist 1..3)."""
 GOOD_KNOTS = np.array([0.335693, 0.389715, 0.39691, 1.827189, 1.69863, 1.118296, 0.589296, 0.241712, -0.237999])
 """A noise-free policy that hits the bull's-eye (found by :func:`scipy.optimize.brentq` from the default)."""
 
-MULTIPLICATIVE_NOISE = OUParams(rate=10.0, stationary_std=0.2)
-"""zeta of eq. 3.5 (dimensionless), per joint, Dart1 and Dart2."""
-ADDITIVE_NOISE = OUParams(rate=10.0, stationary_std=np.array([4.0, 2.0, 0.4]))
-"""xi of eq. 3.5 (N m), per joint, Dart1 and Dart2."""
-RELEASE_TIME_STD = 0.01
-"""Standard deviation of the release time in Dart2 (s), thesis section 3.2; truncated at 4 standard deviations."""
 SENSOR_NOISE_STD = 0.002
 """Standard deviation of the sensed joint angles (rad), independent per sample and joint (Dart1, Dart2)."""
 EXPLORATION_STD = 0.01
@@ -189,7 +174,6 @@ ENCODINGS: tuple[str, ...] = ("vpe", "release", "release+vpe")
 DEFAULT_ENCODINGS = {0: "none", 1: "vpe", 2: "release"}
 """The default encoding of each variant (Dart0 senses nothing)."""
 
-_RELEASE_CLIP = 4.0
 _QVEL_LIMIT = 500.0  # rad/s; far beyond any throw, so only unstable physics reaches it
 _SG_WINDOW = 9
 
@@ -289,7 +273,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
         self._shoulder = model.body("upper_arm").pos.copy()
         self.board_x = float(self._shoulder[0] + BOARD_DISTANCE)
 
-        max_release = NOMINAL_RELEASE_TIME + (_RELEASE_CLIP * RELEASE_TIME_STD if variant == 2 else 0.0)
+        max_release = NOMINAL_RELEASE_TIME + (RELEASE_CLIP * RELEASE_TIME_STD if variant == 2 else 0.0)
         self.n_max = int(np.ceil(max_release / self.dt - 1e-9))
         self.sample_times = self.dt * np.arange(self.n_max + 1)
         self.path = SplinePath(COCKED_POSTURE, KNOT_TIMES, self.sample_times)
@@ -359,7 +343,7 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
                 w[b, :, 3:] = rng.standard_normal((n_steps, 3))
                 sensor_noise[b] = rng.standard_normal((n_steps + 1, 3))
                 if env.variant == 2:
-                    offset = min(max(rng.standard_normal(), -_RELEASE_CLIP), _RELEASE_CLIP)
+                    offset = min(max(rng.standard_normal(), -RELEASE_CLIP), RELEASE_CLIP)
                     release[b] += RELEASE_TIME_STD * offset
             mult, add = env0.multiplicative_noise, env0.additive_noise
             if mult.rate == add.rate:  # one filter pass for both; each path is filtered on its own anyway
@@ -521,41 +505,3 @@ class DartEnv(SegmentMujocoEnv, EzPickle):
     @staticmethod
     def _observation(qpos: np.ndarray, qvel: np.ndarray, time: float) -> np.ndarray:
         return np.concatenate([qpos, qvel, [time]]).astype(np.float32)
-
-
-@functools.lru_cache(maxsize=1)
-def fit_dart_dynamics(n_policies: int = 48, policy_std: float = 0.15, seed: int = 0) -> RegressionDynamics:
-    """The eq. 5.7 regression for the arm, fitted once per process (deterministic, a fraction of a second).
-
-    The pre-processing phase samples the states policies visit: noisy trials (Dart1 noise) of policies drawn
-    around the default policy with ``policy_std`` per knot, every step up to the latest release, and fits the
-    regression to MuJoCo's exact terms there.
-    """
-    model = mujoco.MjModel.from_xml_path(str(ASSET_PATH))
-    rng = np.random.default_rng(seed)
-    dt = model.opt.timestep
-    n_steps = int(np.ceil((NOMINAL_RELEASE_TIME + _RELEASE_CLIP * RELEASE_TIME_STD) / dt - 1e-9))
-    path = SplinePath(COCKED_POSTURE, KNOT_TIMES, dt * np.arange(n_steps))
-    pd = NoisyPDActuation(model, JOINTS)
-    runner = BatchRollout(model)
-    data = mujoco.MjData(model)
-    data.qpos[:] = COCKED_POSTURE
-    initial = runner.layout.state_of(model, data)
-    actions = DEFAULT_KNOTS + policy_std * rng.standard_normal((n_policies, len(DEFAULT_KNOTS)))
-    controls = np.stack(
-        [
-            pd.controls(
-                path.desired(a),
-                sample_ou(rng, MULTIPLICATIVE_NOISE, n_steps, 3, dt),
-                sample_ou(rng, ADDITIVE_NOISE, n_steps, 3, dt),
-            )
-            for a in actions
-        ]
-    )
-    states, _ = runner.run(np.tile(initial, (n_policies, 1)), controls)
-    runner.close()
-    # every 4th step: neighbouring states add little
-    q = states[:, ::4, runner.layout.qpos].reshape(-1, 3)
-    v = states[:, ::4, runner.layout.qvel].reshape(-1, 3)
-    keep = np.isfinite(q).all(axis=1) & np.isfinite(v).all(axis=1)
-    return RegressionDynamics.fit(model, JOINTS, q[keep], v[keep])
