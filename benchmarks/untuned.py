@@ -59,6 +59,7 @@ import json
 import math
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -275,15 +276,64 @@ def job_path(out: Path, job: Job, fingerprint: str) -> Path:
     return out / "jobs" / job.task / label / f"{job.seed}_{job.budget}_{job.final_episodes}.json"
 
 
-def run_stored(item: tuple[Job, str]) -> dict[str, Any]:
-    """Run one job and store its result atomically (a killed benchmark resumes from the runs on disk)."""
+def stored_run(item: tuple[Job, str], run: Callable[[Job], dict[str, Any]]) -> dict[str, Any]:
+    """The result stored at the item's path, or ``run(job)``'s, stored there atomically (a killed benchmark resumes
+    from the runs on disk).
+
+    :param item: the job and the path of its result (:func:`job_path`)
+    :param run: what runs the job when no result is stored
+    """
     job, path = item
     done = read_json(Path(path))  # another benchmark writing to the same OUT may have run it meanwhile
     if done is not None:
         return done
-    result = run_untuned(job)
+    result = run(job)
     write_json_atomic(Path(path), result)
     return result
+
+
+def run_stored(item: tuple[Job, str]) -> dict[str, Any]:
+    """Run one job with this benchmark's adapters and store its result (:func:`stored_run`)."""
+    return stored_run(item, run_untuned)
+
+
+def run_missing(
+    jobs: list[Job], out: Path, workers: int, run: Callable[[tuple[Job, str]], dict[str, Any]]
+) -> list[dict[str, Any]]:
+    """The results of ``jobs``, in their order: those stored under ``out`` read, the others run by ``run`` (a
+    module-level function such as :func:`run_stored`, in a pool of ``workers`` processes) and stored.
+
+    :param jobs: the runs wanted
+    :param out: the benchmark's output folder (results in ``out/jobs``, :func:`job_path`)
+    :param workers: processes of the pool (1: in this process)
+    :param run: runs and stores one ``(job, path)`` item
+    """
+    fingerprint = defaults_fingerprint()
+    paths = [job_path(out, j, fingerprint) for j in jobs]
+    stored = {p: read_json(p) for p in paths if p.exists()}
+    todo = [(j, str(p)) for j, p in zip(jobs, paths, strict=True) if stored.get(p) is None]
+    tasks = list(dict.fromkeys(j.task for j in jobs))
+    print(f"{len(jobs)} runs on {tasks} ({len(jobs) - len(todo)} on disk), {workers} workers -> {out}")
+    run_all(todo, workers, progress=True, run=run)  # type: ignore[arg-type]
+    runs = [read_json(p) for p in paths]
+    lost = [str(p) for p, r in zip(paths, runs, strict=True) if r is None]
+    if lost:
+        raise RuntimeError(f"{len(lost)} runs left no result, e.g. {lost[0]}")
+    return [r for r in runs if r is not None]
+
+
+def fast_jobs(task: str, n_seeds: int, first_seed: int, final_episodes: int, trials: int) -> list[Job]:
+    """The runs of the task's tuned ``fast:`` entries (those that exist) on seeds ``first_seed ..``, each given
+    ``trials`` trials; ``final_episodes`` applies where the peers benchmark applies it (:func:`plan_jobs`).
+
+    :param task: the task
+    :param n_seeds: seeds per entry
+    :param first_seed: the first seed
+    :param final_episodes: fresh episodes of a final score on the tasks scored by episodes
+    :param trials: the trial budget of every run
+    """
+    fast = plan_jobs([task], n_seeds, ["fast"], first_seed=first_seed, final_episodes=final_episodes)
+    return [dataclasses.replace(j, budget=trials) for j in fast if has_entry(j.method[5:], task, "fast")]
 
 
 def plan(
@@ -310,8 +360,7 @@ def plan(
             for seed in range(first_seed, first_seed + n_seeds):
                 jobs.append(Job(task, method, config, seed, budget=trials, final_episodes=final_episodes if scored else 0))
         if with_tuned and task in THESIS_TASKS:
-            fast = plan_jobs([task], n_seeds, ["fast"], first_seed=first_seed, final_episodes=final_episodes)
-            jobs += [dataclasses.replace(j, budget=trials) for j in fast if has_entry(j.method[5:], task, "fast")]
+            jobs += fast_jobs(task, n_seeds, first_seed, final_episodes, trials)
     slow = ("Hopper", "Swimmer", "Quadruped", "InvertedPendulum", "Pendulum")
     peers_first = lambda j: (j.method not in RSM_ALGOS, j.task.startswith(slow), j.task.startswith("Dart"))  # noqa: E731
     return sorted(jobs, key=peers_first, reverse=True)
@@ -463,13 +512,7 @@ def main(argv: list[str] | None = None) -> None:
         episodes = min(args.final_episodes, 10) if args.quick else args.final_episodes
         jobs = plan(tasks, methods, seeds, args.first_seed, episodes, args.quick, args.with_tuned)
         args.out.mkdir(parents=True, exist_ok=True)
-        fingerprint = defaults_fingerprint()
-        paths = [job_path(args.out, j, fingerprint) for j in jobs]
-        stored = {p: read_json(p) for p in paths if p.exists()}
-        todo = [(j, str(p)) for j, p in zip(jobs, paths, strict=True) if stored.get(p) is None]
-        print(f"{len(jobs)} runs on {tasks} ({len(jobs) - len(todo)} on disk), {args.workers} workers -> {args.out}")
-        run_all(todo, args.workers, progress=True, run=run_stored)  # type: ignore[arg-type]
-        runs = [read_json(p) for p in paths]
+        runs = run_missing(jobs, args.out, args.workers, run_stored)
         cpu = sum(r["seconds"] for r in runs if r and "seconds" in r) / 3600
         wall = f"{cpu:.1f} CPU-hours of runs"
         tuned: dict[str, Any] = {}
