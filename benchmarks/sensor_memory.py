@@ -1,6 +1,6 @@
 """Learning with the sensor memory: REINFORCE's baseline against the memory estimators, at equal trial budgets.
 
-Run ``python -m benchmarks.sensor_memory [--tasks ...] [--seeds 100 110] [--workers 2]``.
+Run ``python -m benchmarks.sensor_memory [--tasks ...] [--seeds 100 110] [--workers 2] [--report PATH]``.
 
 Every variant starts from a ``zoo_configs/fast/`` entry (its step rule, learning rate, exploration and
 budget) and changes only the estimator and its options (the table's rows). A run's score is the score of its
@@ -13,6 +13,10 @@ on the same seeds) with its p-value. The fast profile was tuned on seeds 100-109
 ``--episodes N --eval-seed S`` scores the final means on N episodes seeded S, S + 1, ... instead: a screen on a
 block of seeds no benchmark reports on (the YAML notes' "400 episodes of a block no benchmark scores on" are
 ``--episodes 400 --eval-seed 5000000``). Hopper-v5 runs stop at its episode budget, as in ``python -m benchmarks.peers``.
+
+``--report PATH`` also writes the tables as a Markdown page: a heading, the command line (without ``--workers`` and
+``--report``, which do not change the results), the seeds and the run time, then one table per task. The docs
+include such pages from ``docs/results/`` verbatim.
 """
 
 from __future__ import annotations
@@ -22,12 +26,13 @@ import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy import stats
 
-from benchmarks.common import ci95, share_log_folder
+from benchmarks.common import ci95, recorded_command, share_log_folder
 from benchmarks.peers.protocol import EPISODE_BUDGETS, Evaluator, policy_snapshot, steps_per_trial
 
 TASKS = ["Cannon1-v0", "Dart1-v0", "Dart2-v0", "Quadruped2-v0", "Quadruped3-v0"]
@@ -116,7 +121,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--reference", default="baseline", help="label the verdicts compare against")
     parser.add_argument("--episodes", type=int, default=None, help="score on this many episodes (with --eval-seed)")
     parser.add_argument("--eval-seed", type=int, default=5_000_000, help="first seed of --episodes' episodes")
+    parser.add_argument("--report", type=Path, default=None, help="also write the tables as a Markdown page here")
     args = parser.parse_args(argv)
+    command = recorded_command("benchmarks.sensor_memory", argv if argv is not None else sys.argv[1:])
     variants = [v for v in VARIANTS if args.variants is None or v[0] in args.variants]
     for text in args.extra:
         label, algo, overrides = text.split("|", 2)
@@ -141,19 +148,26 @@ def main(argv: list[str] | None = None) -> None:
                 flush=True,
             )
     scored = "the Evaluator's episodes" if args.episodes is None else f"{args.episodes} episodes from seed {args.eval_seed}"
-    print(f"seeds {args.seeds[0]}-{args.seeds[1] - 1}, final means on {scored}; {seconds / 60:.1f} min of run time")
+    lines = [
+        f"## Learning with the sensor memory: {', '.join(args.tasks)}",
+        "",
+        f"`{command}`",
+        "",
+        f"Seeds {args.seeds[0]}-{args.seeds[1] - 1}, final policy means scored on {scored}; "
+        f"{seconds / 60:.1f} min of run time.",
+    ]
     for task in args.tasks:
         if task in EPISODE_BUDGETS:
             budget = f"a budget of {EPISODE_BUDGETS[task]} episodes"
         else:
             budget = f"{steps_per_trial(task)} env steps per trial"
-        print(f"\n### {task} ({budget})\n")
+        lines += ["", f"### {task} ({budget})", ""]
         ref = args.reference
-        print(
+        lines.append(
             f"| variant | final score, mean ± 95 % CI | median | vs {ref} | paired difference (p) "
             f"| AUC (mean trial score) | vs {ref} |"
         )
-        print("|---|---|---|---|---|---|---|")
+        lines.append("|---|---|---|---|---|---|---|")
         for label, _, _ in variants:
             cells = [label]
             for table in (results, areas):
@@ -166,7 +180,13 @@ def main(argv: list[str] | None = None) -> None:
                 if table is results:
                     paired = f"{(x - base).mean():+.3g} (p={stats.ttest_rel(x, base).pvalue:.3f})" if label != ref else "-"
                     cells.append(paired)
-            print("| " + " | ".join(cells) + " |")
+            lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", f"Verdicts against `{args.reference}`: Welch's t-test, two-sided 5 %; the paired difference is "
+              "over the same seeds, with its paired t-test p. AUC: the mean trial score of the run."]  # fmt: skip
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if args.report is not None:
+        args.report.write_text(text)
 
 
 if __name__ == "__main__":

@@ -70,7 +70,7 @@ METHODS = ("fast", "ars", "cma", "pgpe", "ppo", "bo")
 DEFAULT_METHODS = METHODS[:-1]  # bo is opt-in: its GP refits take minutes per run
 NAMES = {"fast": "sb3-rsm", "ars": "ARS", "cma": "CMA-ES", "pgpe": "PGPE", "ppo": "PPO", "bo": "BO"}
 # Design seeds 0 .. DESIGN_SEEDS - 1, and 0 .. QUADRUPED_DESIGN_SEEDS - 1 on the quadrupeds (10-60 s per run), as
-# the peers benchmark chose its configurations (docs/peers.md, "Seeds 0-9"); the held-out seeds start at FIRST_SEED
+# the peers benchmark chose its configurations (docs/peers.md, "The two-stage tuning"); held-out from FIRST_SEED
 DESIGN_SEEDS, QUADRUPED_DESIGN_SEEDS = 10, 5
 QUICK_SEEDS = 2
 FAST_SCREENED = "fast entry (docs/tuning.md)"

@@ -110,15 +110,24 @@ def test_benchmark_gradient_quality_report(tmp_path):
     assert text.split("\n", 1)[1] in out  # the same tables as printed
 
 
-def test_benchmark_sensor_memory():
+def test_benchmark_sensor_memory(tmp_path):
+    report = tmp_path / "sensor_memory.md"
     out = _run(
         *("-m", "benchmarks.sensor_memory"),
         *("--tasks", "Cannon1-v0", "--seeds", "100", "102", "--workers", "1"),
         *("--variants", "baseline", "baseline + memory 10"),
         *("--extra", 'decaying|reinforce|{"learning_rate": "lin_2.0", "step": 0.5}'),
-        *("--episodes", "3"),
+        *("--episodes", "3", "--report", report),
     )
-    assert "seeds 100-101, final means on 3 episodes from seed 5000000;" in out
+    assert "Seeds 100-101, final policy means scored on 3 episodes from seed 5000000;" in out
+    text = report.read_text()
+    command = (
+        "python -m benchmarks.sensor_memory --tasks Cannon1-v0 --seeds 100 102 --variants baseline "
+        '\'baseline + memory 10\' --extra \'decaying|reinforce|{"learning_rate": "lin_2.0", "step": 0.5}\' --episodes 3'
+    )
+    assert text.startswith("## Learning with the sensor memory: Cannon1-v0\n\n")
+    assert text.splitlines()[2] == f"`{command}`"  # quoted for the shell, without --workers and --report
+    assert text.strip() in out  # the same page as printed
     assert "| paired difference (p) |" in out
     assert "\n| decaying | " in out
     assert "### Cannon1-v0" in out

@@ -7,7 +7,7 @@
 # and, where a note says so, the exploration std, one draw per trial, or an option beyond the thesis
 # (sensor_memory, sensor_features, quadratic, mirrored, outcome_memory; all off by default). Chosen on tuning
 # seeds (100-139, 300-339 and fresh seeds fixed in advance), never on the benchmark's reported ones. What each
-# entry was screened over, the commands and the measurements: docs/tuning.md.
+# entry was screened over and the commands: docs/tuning.md.
 
 # The adaptive rule with the exploration scaled alongside the step (docs/tuning.md, Cannon0).
 Cannon0-v0:
@@ -69,7 +69,7 @@ Dart1-v0:
 
 # natural_sensor with ridge by leave-one-out at twice the thesis's exploration; from the 6th update the
 # gradient through a model of the signed miss (outcome_memory; the peers do not get the miss).
-# Screens: docs/tuning.md (Dart2); held-out runs: docs/peers.md.
+# Screens: docs/tuning.md (Dart2); held-out runs: docs/tuned.md.
 Dart2-v0:
   n_timesteps: 360
   policy: ConstantPolicy

@@ -7,7 +7,7 @@
 # and, where a note says so, the exploration std, one draw per trial, or an option beyond the thesis
 # (sensor_memory, sensor_features, quadratic, mirrored, outcome_memory; all off by default). Chosen on tuning
 # seeds (100-139, 300-339 and fresh seeds fixed in advance), never on the benchmark's reported ones. What each
-# entry was screened over, the commands and the measurements: docs/tuning.md.
+# entry was screened over and the commands: docs/tuning.md.
 
 # The adaptive rule with the exploration scaled alongside the step: converges to the noise-free optimum
 # (docs/tuning.md, Cannon0).
@@ -26,7 +26,7 @@ Cannon0-v0:
 
 # Twice the thesis's exploration at half its absolute step, a sensor memory of 5 steps with quadratic features, and
 # from the 6th update the gradient through a model of the signed miss, info["outcome"], which the peers
-# do not get (outcome_memory). Screens: docs/tuning.md (Cannon1); held-out runs: docs/peers.md.
+# do not get (outcome_memory). Screens: docs/tuning.md (Cannon1); held-out runs: docs/tuned.md.
 Cannon1-v0:
   n_timesteps: 150
   policy: ConstantPolicy
@@ -59,7 +59,7 @@ Dart0-v0:
 
 # The adaptive rule at a fixed exploration (shrinking it under the actuator noise stalls the gradient), and
 # from the 6th update the gradient through a model of the signed miss (outcome_memory; the peers do not
-# get the miss). Screens: docs/tuning.md (Dart1); held-out runs: docs/peers.md.
+# get the miss). Screens: docs/tuning.md (Dart1); held-out runs: docs/tuned.md.
 Dart1-v0:
   n_timesteps: 360
   policy: ConstantPolicy
@@ -125,7 +125,7 @@ Quadruped1-v0:
   std_learning_rate: 0.0
 
 # Exploration 0.03 (a wider exploration lifts the gradient above the actuator noise) and mirrored pairs
-# (docs/tuning.md, Quadruped2; held-out runs: docs/peers.md).
+# (docs/tuning.md, Quadruped2; held-out runs: docs/tuned.md).
 Quadruped2-v0:
   n_timesteps: 600
   policy: ConstantPolicy
@@ -142,7 +142,7 @@ Quadruped2-v0:
   std_learning_rate: 0.0
 
 # One draw per trial, exploration 0.03 and mirrored pairs (docs/tuning.md, Quadruped3; held-out runs:
-# docs/peers.md).
+# docs/tuned.md).
 Quadruped3-v0:
   n_timesteps: 4000
   policy: ConstantPolicy

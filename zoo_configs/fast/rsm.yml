@@ -7,7 +7,7 @@
 # and, where a note says so, the exploration std, one draw per trial, or an option beyond the thesis
 # (sensor_memory, sensor_features, quadratic, mirrored, outcome_memory; all off by default). Chosen on tuning
 # seeds (100-139, 300-339 and fresh seeds fixed in advance), never on the benchmark's reported ones. What each
-# entry was screened over, the commands and the measurements: docs/tuning.md.
+# entry was screened over and the commands: docs/tuning.md.
 
 # The adaptive rule with the exploration scaled alongside the step (docs/tuning.md, Cannon0).
 Cannon0-v0:
