@@ -271,6 +271,31 @@ def verdict(cells: dict[str, np.ndarray]) -> str:
     return f"{NAMES[best]}; {'apart from' if apart else 'overlaps'} {NAMES[second]} ({p_text})"
 
 
+def summary_table(
+    tasks: list[str], choices: dict[str, dict[str, dict[str, Any]]], held: dict[str, dict[str, np.ndarray]]
+) -> list[str]:
+    """The short table (the README quotes its rows): per task sb3-rsm's chosen entry, the best peer's chosen
+    configuration, each as held-out mean ± 95 % CI, and the verdict.
+
+    :param tasks: the tasks, in the report's order
+    :param choices: task -> method -> the chosen configuration (:func:`choose`)
+    :param held: task -> method -> held-out final scores of the chosen configuration
+    """
+    lines = ["| task | sb3-rsm (entry) | best peer (configuration, screened) | verdict |", "|---|---|---|---|"]
+    for task in tasks:
+        cells = {m: f for m, f in held.get(task, {}).items() if np.isfinite(f).any()}
+        peers = [m for m in cells if m != "fast"]
+        if "fast" not in cells or not peers:
+            continue
+        best_peer = max(peers, key=lambda m: ci95(cells[m])[0])
+        ours, theirs = choices[task]["fast"], choices[task][best_peer]
+        lines.append(
+            f"| {task} | {_mean_ci(cells['fast'])} (`{ours['label']}`) | {NAMES[best_peer]} {_mean_ci(cells[best_peer])} "
+            f"(`{theirs['label']}`, {theirs['screened']}) | {verdict({'fast': cells['fast'], best_peer: cells[best_peer]})} |"
+        )
+    return lines
+
+
 def report_text(raw: dict[str, Any], header: str) -> str:
     """The Markdown report of a raw results file (OUT/tuned_raw.json: the screen's and the held-out runs).
 
@@ -282,7 +307,8 @@ def report_text(raw: dict[str, Any], header: str) -> str:
     table = screen_table(raw["screen"])
     tasks = [t for t in raw["tasks"] if t in choices]
     methods = [m for m in METHODS if any(m in choices[t] for t in tasks)]
-    lines = [header, "", "| task | design seeds | " + " | ".join(NAMES[m] for m in methods) + " | verdict |",
+    lines = [header, "", *summary_table(tasks, choices, held), ""]
+    lines += ["| task | design seeds | " + " | ".join(NAMES[m] for m in methods) + " | verdict |",
              "|---|---|" + "---|" * (len(methods) + 1)]  # fmt: skip
     for task in tasks:
         cells = held.get(task, {})

@@ -202,3 +202,36 @@ def test_results_pages_are_written_by_a_command_that_exists():
         module = ROOT / Path(*found.group(1).split("."))
         assert module.with_suffix(".py").is_file() or (module / "__main__.py").is_file(), found.group(1)
         assert f"results/{page.name}" in including, f"{page.relative_to(ROOT)} is included by no page of docs/"
+
+
+def _section(text: str, heading: str) -> str:
+    """The lines from ``heading`` up to the next heading of the same level (``## ``)."""
+    start = text.index(heading)
+    end = text.find("\n## ", start + len(heading))
+    return text[start : end if end >= 0 else len(text)]
+
+
+def _table_rows(text: str) -> list[str]:
+    """The body rows of the Markdown tables in ``text`` (header and separator rows left out)."""
+    lines = text.splitlines()
+    return [
+        line
+        for i, line in enumerate(lines)
+        if line.startswith("| ") and not set(line) <= set("|-: ") and i + 1 < len(lines) and not lines[i + 1].startswith("|--")
+    ]
+
+
+def test_table_rows_are_told_from_headers():
+    rows = _table_rows("| a | b |\n|---|---|\n| 1 | 2 |\n| 3 | 4 |\n\ntext\n")
+    assert rows == ["| 1 | 2 |", "| 3 | 4 |"]
+
+
+def test_the_readme_results_tables_are_quoted_from_the_generated_pages():
+    """Every row of a table in the README's results section is a line of a page under docs/results/ (written by the
+    command at that page's top), so the README's figures are the benchmarks' own output, not typed."""
+    section = _section((ROOT / "README.md").read_text(), "## Results against peers")
+    generated = {line for page in RESULTS.glob("*.md") for line in page.read_text().splitlines()}
+    rows = _table_rows(section)
+    assert rows, "the README's results section has tables"
+    typed = [row for row in rows if row not in generated]
+    assert not typed, "README rows found in no docs/results page:\n" + "\n".join(typed)

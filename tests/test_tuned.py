@@ -102,6 +102,12 @@ def test_the_report_names_the_best_method_and_whether_it_is_apart(tmp_path):
     assert "**-0.9 ± 0.075** (`fast:rsm`; fast entry (docs/tuning.md))" in row
     assert "(`cma(sigma0=3)`; 2 screened)" in row and "(`ars(learning_rate=3, delta_std=2)`; 6 screened)" in row
     assert row.endswith("| sb3-rsm; apart from CMA-ES (p = 2.7e-19) |")
+    # the short table: the best peer is CMA-ES (-3.95), not ARS (-5.9), nor the unchosen sigma0=1 runs at +50
+    summary = next(line for line in text.splitlines() if line.startswith("| Cannon1-v0 | -0.9 ± 0.075"))
+    assert summary == (
+        "| Cannon1-v0 | -0.9 ± 0.075 (`fast:rsm`) | CMA-ES -3.95 ± 0.038 (`cma(sigma0=3)`, 2) | "
+        "sb3-rsm; apart from CMA-ES (p = 2.7e-19) |"
+    )
     held[-1]["final"] = -30.0  # one bad seed: sb3-rsm still first by its mean, the intervals now overlap
     row = next(line for line in tuned.report_text(raw, "").splitlines() if line.startswith("| Cannon1-v0 | 0-1 |"))
     assert row.split("|")[-2].startswith(" sb3-rsm; overlaps CMA-ES (p = 0.")
