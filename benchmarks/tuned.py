@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.common import ci95, recorded_command, share_log_folder
-from benchmarks.peers.protocol import ALL_TASKS, FINAL_SEED, NOISY, OPT_IN_TASKS, Job
+from benchmarks.peers.protocol import ALL_TASKS, NOISY, OPT_IN_TASKS, Job
 from benchmarks.peers.runner import plan_jobs, run_job
 from benchmarks.untuned import (
     FINAL_EPISODES,
@@ -57,7 +57,9 @@ from benchmarks.untuned import (
     QUICK_BATCHES,
     SEEDS,
     fast_jobs,
+    publish,
     run_missing,
+    scored_on,
     stored_run,
     user_inputs,
 )
@@ -408,15 +410,8 @@ def main(argv: list[str] | None = None) -> None:
         raw = dict(command=command, wall=wall, tasks=tasks, screen=screen, held_out=held)
         raw_path.write_text(json.dumps(raw))
     header = f"## Tuned: each method's configuration chosen on design seeds\n\n`{raw['command'].strip()}` ({raw['wall']})"
-    seeds = sorted({r["seed"] for r in raw["held_out"]})
-    episodes = max((r["final_episodes"] for r in raw["held_out"] + raw["screen"]), default=0)
-    header += f"; held-out seeds {seeds[0]}-{seeds[-1]}" if seeds else "; no held-out runs yet"
-    header += f"; scores by episodes on {episodes} fresh ones from seed {FINAL_SEED}." if episodes else "."
-    text = report_text(raw, header)
-    (args.out / "tuned.md").write_text(text)
-    if args.report is not None:
-        args.report.write_text(text)
-    print(text)
+    header += scored_on(raw["held_out"], "held-out seeds", raw["held_out"] + raw["screen"])
+    publish(report_text(raw, header), args.out / "tuned.md", args.report)
 
 
 if __name__ == "__main__":

@@ -472,6 +472,27 @@ def report_text(raw: dict[str, Any], header: str) -> str:
     return "\n".join(lines) + "\n"
 
 
+def scored_on(runs: list[dict[str, Any]], seeds_label: str, episodes_of: list[dict[str, Any]] | None = None) -> str:
+    """The end of a report's first line: the seeds of ``runs`` and the fresh episodes of the final scores.
+
+    :param runs: the runs whose seeds are named
+    :param seeds_label: what the seeds are called (``"seeds"``, ``"held-out seeds"``)
+    :param episodes_of: the runs whose final episodes count (default: ``runs``)
+    """
+    seeds = sorted({r["seed"] for r in runs})
+    episodes = max((r["final_episodes"] for r in (runs if episodes_of is None else episodes_of)), default=0)
+    text = f"; {seeds_label} {seeds[0]}-{seeds[-1]}" if seeds else f"; no {seeds_label} yet"
+    return text + (f"; scores by episodes on {episodes} fresh ones from seed {FINAL_SEED}." if episodes else ".")
+
+
+def publish(text: str, out_file: Path, report: Path | None) -> None:
+    """Write a report to the benchmark's OUT, to ``--report PATH`` when given, and to standard output."""
+    out_file.write_text(text)
+    if report is not None:
+        report.write_text(text)
+    print(text)
+
+
 def main(argv: list[str] | None = None) -> None:
     share_log_folder()
     parser = argparse.ArgumentParser(prog="python -m benchmarks.untuned", description=__doc__.splitlines()[0])
@@ -524,15 +545,8 @@ def main(argv: list[str] | None = None) -> None:
         raw = dict(command=command, wall=wall, tasks=tasks, starts=start_scores(tasks, episodes), tuned=tuned, runs=runs)
         raw_path.write_text(json.dumps(raw))
         header = f"## Untuned: every method at its library's defaults\n\n`{command.strip()}` ({wall})"
-    seeds = sorted({r["seed"] for r in raw["runs"]})
-    episodes = max((r["final_episodes"] for r in raw["runs"]), default=0)
-    header += f"; seeds {seeds[0]}-{seeds[-1]}" if seeds else ""
-    header += f"; scores by episodes on {episodes} fresh ones from seed {FINAL_SEED}." if episodes else "."
-    text = report_text(raw, header)
-    (args.out / "untuned.md").write_text(text)
-    if args.report is not None:
-        args.report.write_text(text)
-    print(text)
+    header += scored_on(raw["runs"], "seeds")
+    publish(report_text(raw, header), args.out / "untuned.md", args.report)
 
 
 if __name__ == "__main__":
