@@ -37,7 +37,6 @@ OUT/tuned_raw.json. The report's command line leaves out ``--out``, ``--workers`
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import os
@@ -56,6 +55,7 @@ from benchmarks.untuned import (
     NOISY_SEEDS,
     QUICK_BATCHES,
     SEEDS,
+    checked_selection,
     fast_jobs,
     publish,
     run_missing,
@@ -389,14 +389,8 @@ def main(argv: list[str] | None = None) -> None:
     else:
         if args.final_episodes < 1:
             parser.error(f"--final-episodes must be >= 1, got {args.final_episodes}")
-        tasks = args.tasks or list(QUICK_TASKS if args.quick else DEFAULT_TASKS)
-        unknown = [t for t in tasks if t not in (*DEFAULT_TASKS, *OPT_IN_TASKS)]
-        if unknown:
-            parser.error(f"--tasks: unknown {unknown}; choose from {(*DEFAULT_TASKS, *OPT_IN_TASKS)}")
-        methods = args.methods or list(DEFAULT_METHODS)
-        for method, module in (("bo", "botorch"), ("pgpe", "evotorch"), ("cma", "cma"), ("ars", "sb3_contrib")):
-            if method in methods and importlib.util.find_spec(module) is None:
-                parser.error(f"--methods {method} needs {module} (pip install 'sb3-rsm[peers]')")
+        known, defaults = (*DEFAULT_TASKS, *OPT_IN_TASKS), QUICK_TASKS if args.quick else DEFAULT_TASKS
+        tasks, methods = checked_selection(parser, args.tasks, args.methods, known, defaults, DEFAULT_METHODS)
         episodes = min(args.final_episodes, 10) if args.quick else args.final_episodes
         args.out.mkdir(parents=True, exist_ok=True)
         print("screen on the design seeds:")

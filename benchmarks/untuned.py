@@ -485,6 +485,35 @@ def scored_on(runs: list[dict[str, Any]], seeds_label: str, episodes_of: list[di
     return text + (f"; scores by episodes on {episodes} fresh ones from seed {FINAL_SEED}." if episodes else ".")
 
 
+def checked_selection(
+    parser: argparse.ArgumentParser,
+    tasks: list[str] | None,
+    methods: list[str] | None,
+    known: tuple[str, ...],
+    default_tasks: tuple[str, ...],
+    default_methods: tuple[str, ...],
+) -> tuple[list[str], list[str]]:
+    """The tasks and methods a command line asks for (defaults filled in), or ``parser.error`` naming an unknown task
+    or a method whose library is not installed.
+
+    :param parser: the command's parser (its ``error`` exits with code 2)
+    :param tasks: ``--tasks`` (None: ``default_tasks``)
+    :param methods: ``--methods`` (None: ``default_methods``)
+    :param known: every task the benchmark runs (its default and opt-in tasks)
+    :param default_tasks: the tasks without ``--tasks`` (the quick ones under ``--quick``)
+    :param default_methods: the methods without ``--methods``
+    """
+    tasks = tasks or list(default_tasks)
+    unknown = [t for t in tasks if t not in known]
+    if unknown:
+        parser.error(f"--tasks: unknown {unknown}; choose from {known}")
+    methods = methods or list(default_methods)
+    for method, module in (("bo", "botorch"), ("pgpe", "evotorch"), ("cma", "cma"), ("ars", "sb3_contrib")):
+        if method in methods and importlib.util.find_spec(module) is None:
+            parser.error(f"--methods {method} needs {module} (pip install 'sb3-rsm[peers]')")
+    return tasks, methods
+
+
 def publish(text: str, out_file: Path, report: Path | None) -> None:
     """Write a report to the benchmark's OUT, to ``--report PATH`` when given, and to standard output."""
     out_file.write_text(text)
@@ -521,14 +550,8 @@ def main(argv: list[str] | None = None) -> None:
             parser.error(f"--seeds must be >= 1, got {args.seeds}")
         if args.final_episodes < 1:
             parser.error(f"--final-episodes must be >= 1, got {args.final_episodes}")
-        tasks = args.tasks or list(QUICK_TASKS if args.quick else DEFAULT_TASKS)
-        unknown = [t for t in tasks if t not in (*DEFAULT_TASKS, *OPT_IN_TASKS)]
-        if unknown:
-            parser.error(f"--tasks: unknown {unknown}; choose from {(*DEFAULT_TASKS, *OPT_IN_TASKS)}")
-        methods = args.methods or list(DEFAULT_METHODS)
-        for method, module in (("bo", "botorch"), ("pgpe", "evotorch"), ("cma", "cma"), ("ars", "sb3_contrib")):
-            if method in methods and importlib.util.find_spec(module) is None:
-                parser.error(f"--methods {method} needs {module} (pip install 'sb3-rsm[peers]')")
+        known, defaults = (*DEFAULT_TASKS, *OPT_IN_TASKS), QUICK_TASKS if args.quick else DEFAULT_TASKS
+        tasks, methods = checked_selection(parser, args.tasks, args.methods, known, defaults, DEFAULT_METHODS)
         seeds = args.seeds or (2 if args.quick else None)
         episodes = min(args.final_episodes, 10) if args.quick else args.final_episodes
         jobs = plan(tasks, methods, seeds, args.first_seed, episodes, args.quick, args.with_tuned)
