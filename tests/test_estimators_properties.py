@@ -12,6 +12,7 @@ from __future__ import annotations
 from functools import cache
 
 import numpy as np
+import pytest
 from test_estimators_reference import (
     LinearGaussian,
     assert_mean,
@@ -132,6 +133,7 @@ def test_gpomdp_unbiased_multistep() -> None:
     assert_mean(run_many("reinforce", psi, rewards, covs), expected(anti, np.ones_like(causal_mask)), Z, "reinforce probe")
 
 
+@pytest.mark.xdist_group("general-n10-seed3")  # shares the cached samples of the natural estimators
 def test_rsm_forms_unbiased_with_fitted_rho() -> None:
     """T = 1, n = 10, sensors present: rsm and rsm_sensor -> Sigma a; natural_rsm, natural_sensor and natural -> a.
 
@@ -300,6 +302,7 @@ def test_rsm_fitted_rho_variance_approaches_sigma_v2_over_n() -> None:
         assert excess[k] - excess[k + 1] > Z * np.hypot(spread[k], spread[k + 1]), excess
 
 
+@pytest.mark.xdist_group("general-n10-seed3")  # shares the cached samples of the natural estimators
 def test_natural_mean_a_and_covariance_eq_5_1() -> None:
     """natural (T = 1, empirical Fisher): mean a, Cov = (b^2 + sigma_v^2) Sigma^-1 / (n - d - 1) (inverse
     Wishart; the b term by rotation invariance of Psi). n = 10 keeps E|g|^4 finite (n > d + 3), so the SE
@@ -320,6 +323,7 @@ def test_natural_mean_a_and_covariance_eq_5_1() -> None:
         assert cov_rejects(cov, se, wrong)
 
 
+@pytest.mark.xdist_group("general-n10-seed3")  # shares the cached samples of the natural estimators
 def test_natural_sensor_covariance_intercept_corrected_eq_5_3() -> None:
     """natural_sensor (all options zero): Cov = sigma^2 Sigma^-1 / (n - d - d_s - 2): the intercept and the
     sensors absorb b and S a_s exactly; the remaining Psi block is sigma^2 (Psi^T M Psi)^-1 with M the
