@@ -1,7 +1,8 @@
 """Where do the thesis's dart1 statements hold together? Gradient accuracy against Dart1's actuator-noise scale.
 
 Run ``python -m research.noise_sweep [--scales 0 0.125 0.25 0.5 1 2] [--batches B] [--seed S] [--policies ...]
-[--env-kwargs JSON]``.
+[--env-kwargs JSON] [--report PATH]``; it prints a Markdown page headed by its command line, and ``--report PATH``
+also writes it there (``docs/results/noise_sweep_dart1.md``, which ``docs/environments.md`` includes).
 
 For each ``actuator_noise_scale`` (the factor on the stationary stds of the multiplicative and additive OU
 noise, ``gym.make("Dart1-v0", actuator_noise_scale=s)``; the sensed angles' noise is left alone) and each fixed
@@ -29,11 +30,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
+from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from benchmarks.common import recorded_command
 from benchmarks.gradient_quality import options_of, pooled_reference, task_settings
 from sb3_rsm.estimators import estimate, estimator_spec
 from sb3_rsm.experiments.gradient_quality import collect_batches, partly_learned_policy, summarize_ratio
@@ -90,13 +95,14 @@ def verdict(ratio: list[float]) -> str:
     return "yes" if ratio[1] > 1.0 else "no" if ratio[2] < 1.0 else "~"
 
 
-def sweep(policy: str, scales: list[float], n_batches: int, seed: int, env_kwargs: dict[str, Any]) -> None:
+def sweep(policy: str, scales: list[float], n_batches: int, seed: int, env_kwargs: dict[str, Any]) -> list[str]:
+    """The Markdown lines of one policy's two tables (each level's row is also printed to standard error as it comes)."""
     s = task_settings(ENV_ID)
     theta = s["theta"] if policy == "initial" else partly_learned_policy("dart", s["theta"])
-    print(f"\n### {ENV_ID} {env_kwargs or ''}, {policy} policy, n = {s['n']}, {n_batches} batches per level\n")
+    lines = [f"### {ENV_ID} {json.dumps(env_kwargs) if env_kwargs else ''}, {policy} policy", ""]
+    lines += [f"n = {s['n']}, {n_batches} batches per level; the last column is the level's wall time (s).", ""]
     header = " | ".join(f"{x} / {y}" for x, y in COMPARISONS)
-    print(f"| scale | expl R^2 | {header} | 4.7 | 5.6/5.7 | s |")
-    print("|---" * (len(COMPARISONS) + 5) + "|")
+    lines += [f"| scale | expl R^2 | {header} | 4.7 | 5.6/5.7 | s |", "|---" * (len(COMPARISONS) + 5) + "|"]
     cosine_rows = []
     for scale in scales:
         start = time.perf_counter()
@@ -109,25 +115,42 @@ def sweep(policy: str, scales: list[float], n_batches: int, seed: int, env_kwarg
         thesis_4_7 = "/".join(verdict(ratios[c]) for c in COMPARISONS[:2])
         thesis_5_x = "/".join(verdict(ratios[c]) for c in COMPARISONS[2:])
         seconds = time.perf_counter() - start
-        print(f"| {scale:g} | {exploration_r2(batches):.2f} | {cells} | {thesis_4_7} | {thesis_5_x} | {seconds:.0f} |")
+        row = f"| {scale:g} | {exploration_r2(batches):.2f} | {cells} | {thesis_4_7} | {thesis_5_x} | {seconds:.0f} |"
+        lines.append(row)
+        print(row, file=sys.stderr, flush=True)
         cosine_rows.append(f"| {scale:g} | " + " | ".join(f"{result[label][1].mean():.2f}" for label, _, _ in CONFIGS) + " |")
-    print(f"\nMean cosine with the reference ({policy} policy):\n")
-    print("| scale | " + " | ".join(label for label, _, _ in CONFIGS) + " |")
-    print("|---" * (len(CONFIGS) + 1) + "|")
-    print("\n".join(cosine_rows))
+    lines += ["", f"Mean cosine with the reference ({policy} policy):", ""]
+    lines += ["| scale | " + " | ".join(label for label, _, _ in CONFIGS) + " |", "|---" * (len(CONFIGS) + 1) + "|"]
+    return lines + cosine_rows
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Sequence[str] | None = None) -> str:
+    """Print the page (and write it to ``--report PATH`` when given); return it."""
+    given = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0] if __doc__ else None)
     scales = [0.0, 0.125, 0.25, 0.5, 1.0, 2.0]
     parser.add_argument("--scales", nargs="+", type=float, default=scales, help="actuator_noise_scale values")
     parser.add_argument("--batches", type=int, default=200, help="batches of n trials per level and policy")
     parser.add_argument("--seed", type=int, default=1000)
     parser.add_argument("--policies", nargs="+", default=["initial", "partly learned"], choices=["initial", "partly learned"])
     parser.add_argument("--env-kwargs", type=json.loads, default={}, help="other gym.make keywords, e.g. '{\"n_rbf\": 1}'")
-    args = parser.parse_args()
+    parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
+    args = parser.parse_args(given)
+    lines = [
+        f"## {ENV_ID}: gradient accuracy against the actuator-noise level",
+        "",
+        f"`{recorded_command('research.noise_sweep', given)}`; `x / y` is MSE(y) / MSE(x) (above 1: x is more accurate), "
+        "with the paired bootstrap 95 % interval over batches; `expl R^2` is the share of the score's variance the "
+        "exploration explains; 4.7 and 5.6/5.7 give the verdicts (yes, no, ~) of the comparisons the module docstring "
+        "lists.",
+    ]
     for policy in args.policies:
-        sweep(policy, args.scales, args.batches, args.seed, args.env_kwargs)
+        lines += ["", *sweep(policy, args.scales, args.batches, args.seed, args.env_kwargs)]
+    text = "\n".join(lines) + "\n"
+    if args.report is not None:
+        args.report.write_text(text)
+    print(text, end="")
+    return text
 
 
 if __name__ == "__main__":

@@ -112,3 +112,20 @@ def test_default_encoding_r2_is_pinned(variant: int) -> None:
         assert stats[key].value == pytest.approx(value, abs=3 * se), key
     assert stats["score"].value > 0.6  # the encoding explains most of the score at the initial policy
     assert stats["chance"].value < 3 * 9 / 500
+
+
+def test_the_calibration_report_is_a_page_headed_by_its_command(tmp_path, monkeypatch, capsys):
+    """``python -m envs.dart.calibration --report PATH`` writes the printed page: a ``## `` heading, then the command
+    line without ``--report`` (cut down to one setting, one encoding and one policy to stay fast)."""
+    from envs.dart import calibration
+
+    monkeypatch.setattr(calibration, "SETTINGS", (("Dart1, both", 1, True),))
+    monkeypatch.setattr(calibration, "ENCODING_ROWS", ((1, "vpe"),))
+    monkeypatch.setattr(calibration, "POLICIES", {"good": GOOD_KNOTS})
+    page = tmp_path / "dart.md"
+    text = calibration.main(["--trials", "12", "--report", str(page)])
+    lines = page.read_text().splitlines()
+    assert page.read_text() == text == capsys.readouterr().out
+    assert lines[0].startswith("## ") and lines[1] == ""
+    assert lines[2].startswith("`python -m envs.dart.calibration --trials 12`;")
+    assert "| Dart1, both |" in text and "| Dart1 | vpe (9) | good |" in text

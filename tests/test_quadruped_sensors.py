@@ -154,3 +154,19 @@ def test_default_encoding_r2_is_pinned():
     print("\nQuadruped2, feet: " + ", ".join(f"{k} {v}" for k, v in stats.items()))
     for key, (value, se) in PINNED_FEET.items():
         assert stats[key].value == pytest.approx(value, abs=3 * se), key
+
+
+def test_the_noise_calibration_report_is_a_page_headed_by_its_command(tmp_path, capsys):
+    """``python -m envs.quadruped.calibration --noise --report PATH`` writes the printed page: a ``## `` heading, then
+    the command line without ``--report``; ``--rows`` takes only rows the R^2 table knows."""
+    from envs.quadruped import calibration
+
+    page = tmp_path / "noise.md"
+    text = calibration.main(["--noise", "--trials", "2", f"--report={page}"])
+    lines = page.read_text().splitlines()
+    assert page.read_text() == text == capsys.readouterr().out
+    assert lines[0] == "## Quadruped: noise calibration" and lines[1] == ""
+    assert lines[2].startswith("`python -m envs.quadruped.calibration --noise --trials 2`;")
+    assert [line.split(" | ")[0] for line in lines[-3:]] == ["| default", "| halfway to FAST_ACTION", "| FAST_ACTION"]
+    with pytest.raises(SystemExit):
+        calibration.main(["--rows", "2:nothing"])

@@ -186,7 +186,22 @@ def test_the_pages_link_only_files_inside_the_repository():
 
 
 RESULTS = ROOT / "docs" / "results"
-PRODUCER = re.compile(r"`python -m ((?:benchmarks|research|sb3_rsm)\.[\w.]+)[^`]*`")
+PRODUCER = re.compile(r"`python -m ((?:benchmarks|research|sb3_rsm|envs)\.[\w.]+)[^`]*`")
+
+
+@pytest.mark.parametrize(
+    ("head", "module"),
+    [
+        ("`python -m benchmarks.untuned --tasks Dart0-v0`; seeds", "benchmarks.untuned"),
+        ("`python -m envs.dart.calibration`; 2000 trials", "envs.dart.calibration"),
+        ("`python -m pytest tests/test_dart_env.py`", None),
+        ("`python -m numpy.f2py x`", None),
+        ("python -m envs.dart.calibration (not quoted)", None),
+    ],
+)
+def test_a_producer_is_a_quoted_command_of_a_project_module(head, module):
+    found = PRODUCER.search(head)
+    assert (found.group(1) if found else None) == module
 
 
 def test_results_pages_are_written_by_a_command_that_exists():

@@ -1,14 +1,20 @@
 """Score statistics of the dart tasks around a policy, and how much of the noise each sensor encoding explains.
 
-``python -m envs.dart.calibration`` prints both tables of ``docs/environments.md`` (Dart thrower: calibration; about a
-minute):
+``python -m envs.dart.calibration [--trials N] [--seed S] [--report PATH]`` prints both tables as one Markdown page, headed
+by its own command line; ``--report docs/results/dart_calibration.md`` writes the page that ``docs/environments.md``
+(Dart thrower: calibration) includes:
 
 * :func:`score_statistics`: how much exploration and environment noise move the score;
 * :func:`encoding_table`: for Dart1 and Dart2 and each encoding, the R^2 of the score and of the miss on the sensors
   at a fixed policy, and the largest R^2 of one feature on the exploration (:mod:`envs._mujoco.encoding_stats`).
 """
 
+import argparse
 import functools
+import shlex
+import sys
+from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -16,7 +22,16 @@ from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_repor
 from envs.dart.arm import DEFAULT_KNOTS
 from envs.dart.dart_env import ENCODINGS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
 
-__all__ = ["ENCODING_ROWS", "SETTINGS", "encoding_statistics", "encoding_table", "score_statistics", "trial_scores"]
+__all__ = [
+    "ENCODING_ROWS",
+    "SETTINGS",
+    "encoding_statistics",
+    "encoding_table",
+    "main",
+    "report",
+    "score_statistics",
+    "trial_scores",
+]
 
 ENCODING_ROWS: tuple[tuple[int, str], ...] = ((1, "vpe"), *((2, e) for e in ENCODINGS))
 """(variant, encoding) rows of the encoding table; the first of each variant is its default."""
@@ -67,12 +82,11 @@ def score_statistics(policy: np.ndarray, n_trials: int = 2000, seed: int = 0) ->
 
 
 def format_table(rows: list[dict[str, float | str]]) -> str:
-    """A fixed-width text table of :func:`score_statistics` rows."""
-    lines = [f"{'setting':<32}{'mean score':>12}{'std score':>12}{'RMS miss':>10}{'std miss':>10}"]
+    """A Markdown table of :func:`score_statistics` rows."""
+    lines = ["| setting | mean score | std score | RMS miss (m) | std miss (m) |", "|---|---|---|---|---|"]
     for r in rows:
-        lines.append(
-            f"{r['setting']:<32}{r['mean_score']:>12.5f}{r['std_score']:>12.5f}{r['rms_miss']:>10.4f}{r['std_miss']:>10.4f}"
-        )
+        cells = f"{r['mean_score']:.5f} | {r['std_score']:.5f} | {r['rms_miss']:.4f} | {r['std_miss']:.4f}"
+        lines.append(f"| {r['setting']} | {cells} |")
     return "\n".join(lines)
 
 
@@ -104,11 +118,43 @@ def encoding_table(n_trials: int = 2000, seed: int = 0) -> str:
     return "\n".join(lines)
 
 
+def report(command: str, n_trials: int = 2000, seed: int = 0) -> str:
+    """The Markdown page of both tables: a ``## `` heading, then ``command`` (the line that reproduces the page)."""
+    parts = [
+        "## Dart thrower: score statistics and sensor encodings",
+        "",
+        f"`{command}`; {n_trials} trials per row, scores with the 1 m miss cap, exploration std {EXPLORATION_STD} rad "
+        'per knot; "initial" is `DEFAULT_KNOTS`, "good" `GOOD_KNOTS`.',
+    ]
+    for name, policy in (("good policy (`GOOD_KNOTS`)", GOOD_KNOTS), ("initial policy (`DEFAULT_KNOTS`)", DEFAULT_KNOTS)):
+        parts += ["", f"Score statistics, {name}:", "", format_table(score_statistics(policy, n_trials, seed))]
+    parts += [
+        "",
+        f"R^2 of the sensors: {n_trials} trials at each fixed policy (environment noise only) and {n_trials} exploring;",
+        "+- bootstrap standard errors:",
+        "",
+        encoding_table(n_trials, seed),
+    ]
+    return "\n".join(parts) + "\n"
+
+
+def main(argv: Sequence[str] | None = None) -> str:
+    """Print the page (and write it to ``--report PATH`` when given); return it."""
+    given = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--trials", type=int, default=2000, help="trials per row (default 2000)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
+    args = parser.parse_args(given)
+    dropped = {i for i, a in enumerate(given) if a == "--report"}
+    shown = [a for i, a in enumerate(given) if not ({i, i - 1} & dropped or a.startswith("--report="))]
+    command = "python -m envs.dart.calibration" + (" " + shlex.join(shown) if shown else "")
+    text = report(command, args.trials, args.seed)
+    if args.report is not None:
+        args.report.write_text(text)
+    print(text, end="")
+    return text
+
+
 if __name__ == "__main__":
-    print(f"R^2 of the sensors, 2000 trials per fixed policy and 2000 exploring (std {EXPLORATION_STD}); +- bootstrap SE")
-    print(encoding_table())
-    print()
-    for name, policy in (("good policy (GOOD_KNOTS)", GOOD_KNOTS), ("default policy (DEFAULT_KNOTS)", DEFAULT_KNOTS)):
-        print(f"{name}, exploration std {EXPLORATION_STD} rad per knot, 2000 trials per row")
-        print(format_table(score_statistics(policy)))
-        print()
+    main()

@@ -8,14 +8,21 @@
   score and of the distance on the sensors at a fixed policy, and the largest R^2 of one feature on the exploration
   (:mod:`envs._mujoco.encoding_stats`).
 
-Run ``python -m envs.quadruped.calibration`` to print the R^2 table (about 10 minutes) and
-``python -m envs.quadruped.calibration --noise`` for the noise table (about a minute).
+``python -m envs.quadruped.calibration [--rows VARIANT:ENCODING ...] [--trials N]`` prints the R^2 table (every row
+of :data:`ENCODING_ROWS` at 300 trials takes about 10 minutes) and ``python -m envs.quadruped.calibration --noise
+[--trials N]`` the noise table (200 trials, about a minute), each as a Markdown page headed by its own command line;
+``--report PATH`` also writes the page (``docs/results/quadruped_noise.md`` and ``docs/results/quadruped_feet.md``,
+which ``docs/environments.md`` includes).
 """
 
 from __future__ import annotations
 
+import argparse
 import functools
+import shlex
 import sys
+from collections.abc import Sequence
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -32,6 +39,7 @@ __all__ = [
     "encoding_table",
     "exploration_spread",
     "hill_climb",
+    "main",
     "noise_spread",
     "trial_scores",
 ]
@@ -154,7 +162,8 @@ so only its chance level differs, and it is measured for the default and the ``"
 
 
 def encoding_table(n_trials: int = 300, seed: int = 0, rows: tuple[tuple[int, str], ...] = ENCODING_ROWS) -> str:
-    """The Markdown R^2 table of ``docs/environments.md`` (the quadruped's sensor encodings; rows printed as they come)."""
+    """The Markdown R^2 table of ``docs/environments.md`` (the quadruped's sensor encodings; rows also printed to
+    standard error as they come)."""
     lines = [
         f"| task | encoding (d_s) | policy | R^2 score | R^2 distance | max R^2 on Psi (chance {24 / n_trials:.3f}) |",
         "|---|---|---|---|---|---|",
@@ -165,14 +174,56 @@ def encoding_table(n_trials: int = 300, seed: int = 0, rows: tuple[tuple[int, st
             r = encoding_statistics(variant, encoding, policy, n_trials, seed)
             row = f"| Quadruped{variant} | {encoding} ({d_s}) | {name} | {r['score']} | {r['outcome']} | {r['chance']} |"
             lines.append(row)
-            print(row, flush=True)
+            print(row, file=sys.stderr, flush=True)
     return "\n".join(lines)
 
 
-if __name__ == "__main__":
-    if "--noise" in sys.argv:
+def _row(text: str) -> tuple[int, str]:
+    """``"2:feet"`` -> ``(2, "feet")``, a row of :func:`encoding_table`."""
+    variant, _, encoding = text.partition(":")
+    if variant not in ("2", "3") or encoding not in ENCODINGS:
+        raise argparse.ArgumentTypeError(f"expected 2:ENCODING or 3:ENCODING with ENCODING in {ENCODINGS}, got {text!r}")
+    return int(variant), encoding
+
+
+def main(argv: Sequence[str] | None = None) -> str:
+    """Print the noise page (``--noise``) or the R^2 page, and write it to ``--report PATH`` when given; return it."""
+    given = list(sys.argv[1:] if argv is None else argv)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--noise", action="store_true", help="the noise table instead of the R^2 table")
+    parser.add_argument("--trials", type=int, default=None, help="trials per cell (default 200 with --noise, else 300)")
+    parser.add_argument("--rows", nargs="+", type=_row, default=list(ENCODING_ROWS), help="R^2 rows, e.g. 2:feet 3:phase")
+    parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
+    args = parser.parse_args(given)
+    dropped = {i for i, a in enumerate(given) if a == "--report"}
+    shown = [a for i, a in enumerate(given) if not ({i, i - 1} & dropped or a.startswith("--report="))]
+    command = "python -m envs.quadruped.calibration" + (" " + shlex.join(shown) if shown else "")
+    if args.noise:
+        n = 200 if args.trials is None else args.trials
         d = default_action()
-        print(calibration_table({"default": d, "halfway to FAST_ACTION": 0.5 * (d + FAST_ACTION), "FAST_ACTION": FAST_ACTION}))
+        policies = {"default": d, "halfway to FAST_ACTION": 0.5 * (d + FAST_ACTION), "FAST_ACTION": FAST_ACTION}
+        heading = "## Quadruped: noise calibration"
+        about = (
+            f'scores in m, {n} trials per cell. "Exploration" is the spread of noise-free (Quadruped0) scores of '
+            "actions drawn from `N(pi, sigma_e^2 I)`; the Quadruped2 columns are the scores of the fixed policy `pi` "
+            "under the environment's noise."
+        )
+        table = calibration_table(policies, n=n)
     else:
-        print(f"R^2 of the sensors, 300 fixed-policy and 300 exploring trials (std {EXPLORATION_STD}); +- bootstrap SE")
-        encoding_table()
+        n = 300 if args.trials is None else args.trials
+        heading = "## Quadruped: sensor encodings"
+        about = (
+            f"{n} trials at each fixed policy (environment noise only) and {n} exploring with std {EXPLORATION_STD} "
+            "(drawn afresh at every decision in Quadruped3, regressed there on their sum over the trial); +- bootstrap "
+            'standard errors; "initial" is `default_action()`, "good" `FAST_ACTION`.'
+        )
+        table = encoding_table(n, rows=tuple(args.rows))
+    text = f"{heading}\n\n`{command}`; {about}\n\n{table}\n"
+    if args.report is not None:
+        args.report.write_text(text)
+    print(text, end="")
+    return text
+
+
+if __name__ == "__main__":
+    main()
