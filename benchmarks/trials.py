@@ -20,18 +20,24 @@ other tenants of a shared machine slow whole rounds; the speed-ups need two idle
 For each quadruped variant it measures the wall time per 3-s trial of the environment against raw ``mj_step``
 replaying the same controls (target <= 30 ms per trial and ratio <= 1.3), and the batched VecEnv's time per
 trial on 1 and 2 threads and 2 processes (``envs.quadruped.timing``).
-Usage: ``python -m benchmarks.trials [--reps N] [--skip-quadruped] [--skip-dart] [--tasks ID ...]``.
+Usage: ``python -m benchmarks.trials [--reps N] [--skip-quadruped] [--skip-dart] [--tasks ID ...] [--report PATH]``.
+``--report PATH`` also writes the tables as a Markdown page headed by the command that produced them (without
+``--report``).
 """
 
 import argparse
+import os
+import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import mujoco
 import numpy as np
 from stable_baselines3.common.env_util import make_vec_env
 
 import envs  # noqa: F401  (registers the ids)
+from benchmarks.common import recorded_command
 from envs._mujoco import BatchedRolloutVecEnv, BatchRollout, SubprocBatchedVecEnv
 from envs.dart import EXPLORATION_STD, GOOD_KNOTS
 
@@ -108,23 +114,50 @@ VEC_ENVS = {
 }
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=100, help="interleaved repetitions per measurement")
     parser.add_argument("--skip-quadruped", action="store_true", help="only the dart tasks")
     parser.add_argument("--skip-dart", action="store_true", help="only the quadruped tasks")
     parser.add_argument("--tasks", nargs="+", choices=DART_TASKS + QUADRUPED_TASKS, help="only these tasks (default: all)")
-    args = parser.parse_args()
+    parser.add_argument("--report", type=Path, default=None, help="also write the tables as a Markdown page here")
+    args = parser.parse_args(argv)
     tasks = args.tasks or DART_TASKS + QUADRUPED_TASKS
     dart = [t for t in DART_TASKS if t in tasks]
     quadruped = [QUADRUPED_TASKS.index(t) for t in QUADRUPED_TASKS if t in tasks]
+    begin, load_before = time.perf_counter(), os.getloadavg()[0]
+    sections = []
     if dart and not args.skip_dart:
-        benchmark_dart(args.reps, dart)
+        sections.append(benchmark_dart(args.reps, dart))
     if quadruped and not args.skip_quadruped:
-        benchmark_quadruped(max(5, args.reps // 10), quadruped)
+        sections.append(benchmark_quadruped(max(5, args.reps // 10), quadruped))
+    if args.report is not None:
+        head = [
+            "## Wall time of batches of trials",
+            "",
+            f"`{recorded_command('benchmarks.trials', argv)}`",
+            "",
+            "Times are the best of the interleaved rounds (every configuration runs once per round, back to back); each "
+            "speed-up over one thread is given as the ratio of the best rounds / the median of the rounds' own ratios; "
+            f"{(time.perf_counter() - begin) / 60:.1f} min of run time on {os.cpu_count()} cores, 1-minute load average "
+            f"{load_before:.1f} at the start and {os.getloadavg()[0]:.1f} at the end (other processes' work slows "
+            "whole rounds and lowers the speed-ups).",
+        ]
+        args.report.parent.mkdir(parents=True, exist_ok=True)
+        args.report.write_text("\n".join(head) + "".join("\n\n" + section for section in sections) + "\n")
 
 
-def benchmark_dart(reps: int, env_ids: Sequence[str] = DART_TASKS) -> None:
+def benchmark_dart(reps: int, env_ids: Sequence[str] = DART_TASKS) -> str:
+    """Print the dart table; return it as Markdown."""
+    rows = [
+        f"### Dart: {N_TRIALS} trials per batch, {reps} rounds",
+        "",
+        "| task | steps | `mj_step` loop (ms) | one `mujoco.rollout` (ms) | `BatchedRolloutVecEnv` (ms) | per trial (ms) "
+        "| batched / `mj_step` (target <= 1.3) | `DummyVecEnv` (ms) | 2 threads (target >= 1.8) | 2 processes "
+        "| physics alone, 2 threads |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     print(f"Dart: {N_TRIALS} trials per batch, {reps} interleaved rounds; times in ms (best round)")
     print(
         f"{'task':<10}{'steps':>7}{'mj_step':>9}{'rollout':>9}{'batched':>9}{'ratio':>7}{'dummy':>8}"
@@ -143,6 +176,11 @@ def benchmark_dart(reps: int, env_ids: Sequence[str] = DART_TASKS) -> None:
             f"{ms['batched_2t']:>11.2f}{ups['batched_2t']:>15}{ms['batched_2p']:>13.2f}{ups['batched_2p']:>15}"
             f"{ms['rollout_2t']:>12.2f}{ups['rollout_2t']:>15}"
         )
+        rows.append(
+            f"| {env_id} | {r['steps']} | {ms['mj_step']:.2f} | {ms['rollout']:.2f} | {ms['batched']:.2f} "
+            f"| {ms['batched'] / N_TRIALS:.3f} | {ms['batched'] / ms['mj_step']:.2f} | {ms['dummy']:.2f} "
+            f"| {ups['batched_2t']} | {ups['batched_2p']} | {ups['rollout_2t']} |"
+        )
     print(
         "mj_step: Python loop of mujoco.mj_step replaying the batch's trajectories (state set per trial, ctrl per step);\n"
         "rollout: the same steps in one mujoco.rollout call (C); batched: one BatchedRolloutVecEnv.step (1 thread);\n"
@@ -150,10 +188,21 @@ def benchmark_dart(reps: int, env_ids: Sequence[str] = DART_TASKS) -> None:
         "2 processes: SubprocBatchedVecEnv(n_processes=2); rollout 2t: the physics alone on MuJoCo's thread pool.\n"
         "speed-ups against 1 thread (target >= 1.8): best round / median of the rounds' ratios."
     )
+    return "\n".join(rows)
 
 
-def benchmark_quadruped(reps: int, variants: Sequence[int] = range(4), n_envs: int = 8) -> None:
+def benchmark_quadruped(reps: int, variants: Sequence[int] = range(4), n_envs: int = 8) -> str:
+    """Print the quadruped table; return it as Markdown."""
     from envs.quadruped.timing import batched_trials, time_trials
+
+    rows = [
+        f"### Quadruped: ms per 3-s trial, {n_envs} sub-environments, {reps} rounds",
+        "",
+        "| task | one `QuadrupedEnv` | `mj_step` replay | env / `mj_step` (target <= 1.3) | `BatchedRolloutVecEnv` "
+        "| 2 threads | 2 threads, 2 chunks | 2 processes | speed-up, 2 threads | speed-up, 2 threads, 2 chunks "
+        "| speed-up, 2 processes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
 
     print(f"\nQuadruped: ms per 3-s trial ({n_envs} sub-environments, {reps} interleaved rounds, best round)")
     print(
@@ -176,11 +225,17 @@ def benchmark_quadruped(reps: int, variants: Sequence[int] = range(4), n_envs: i
             f"{ms['batched']:>9.2f}{ms['batched_2t']:>11.2f}{ups['batched_2t']:>15}"
             f"{ms['batched_2t2c']:>14.2f}{ups['batched_2t2c']:>15}{ms['batched_2p']:>13.2f}{ups['batched_2p']:>15}"
         )
+        rows.append(
+            f"| Quadruped{variant}-v0 | {single['env_ms']:.2f} | {single['mj_step_ms']:.2f} | {single['ratio']:.2f} "
+            f"| {ms['batched']:.2f} | {ms['batched_2t']:.2f} | {ms['batched_2t2c']:.2f} | {ms['batched_2p']:.2f} "
+            f"| {ups['batched_2t']} | {ups['batched_2t2c']} | {ups['batched_2p']} |"
+        )
     print(
         "env: reset + steps of one QuadrupedEnv; mj_step: raw replay of the same controls; ratio = env / mj_step\n"
         "(targets: <= 30 ms per trial, ratio <= 1.3); batched: BatchedRolloutVecEnv, 1 thread; 2 threads with 1 or 2\n"
         "chunks per thread; 2 processes: SubprocBatchedVecEnv; speed-ups: best round / median of the rounds' ratios."
     )
+    return "\n".join(rows)
 
 
 if __name__ == "__main__":

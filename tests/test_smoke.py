@@ -60,12 +60,17 @@ def test_quickstart_writes_tensorboard_logs_and_the_plot(tmp_path):
     assert _is_png(tmp_path / "learning_curves.png")
 
 
-def test_estimators_demo():
-    out = _run("-m", "sb3_rsm.estimators.demo", "--runs", "50")
+def test_estimators_demo(tmp_path):
+    report = tmp_path / "demo.md"
+    out = _run("-m", "sb3_rsm.estimators.demo", "--report", report, "--runs", "50")
     assert "12 trials per batch, 50 batches, seed 0" in out
     assert "natural_sensor: tr Cov (MC) =" in out
     for method in ("reinforce", "baseline", "rsm", "natural_rsm", "rsm_sensor"):
         assert f"\n{method} " in out
+    text = report.read_text()
+    heading = "## The estimators against the thesis's variance formulas\n\n"
+    assert text.startswith(heading + "`python -m sb3_rsm.estimators.demo --runs 50`\n")
+    assert "\n| `rsm_sensor` | Sigma a | " in text and "\n| with intercept: " in text
 
 
 def test_benchmark_estimators():
@@ -74,18 +79,27 @@ def test_benchmark_estimators():
     assert "methods under 1000 us per call at (20, 10, 24, 8)" in out
 
 
-def test_benchmark_step_rules():
-    out = _run("-m", "benchmarks.step_rules", "--seeds", "1")
+def test_benchmark_step_rules(tmp_path):
+    report = tmp_path / "step_rules.md"
+    out = _run("-m", "benchmarks.step_rules", "--seeds", "1", "--report", report, "--workers", "1")
     assert "5 trials x 30 steps, 1 seeds" in out
     for estimator in ("baseline", "rsm"):
         assert f"{estimator:8s} best plain / best adaptive excess:" in out
+    text = report.read_text()
+    assert text.startswith("## Fixed-length against plain steps on Cannon0\n\n`python -m benchmarks.step_rules --seeds 1`\n")
+    assert "\n| (35 deg, 90 m/s), baseline | " in text and "\n| (35 deg, 90 m/s), rsm | " in text
 
 
-def test_benchmark_trials():
-    out = _run("-m", "benchmarks.trials", "--reps", "1", "--tasks", "Dart0-v0", "Quadruped0-v0")
+def test_benchmark_trials(tmp_path):
+    report = tmp_path / "trials.md"
+    out = _run("-m", "benchmarks.trials", "--reps", "1", "--report", report, "--tasks", "Dart0-v0", "Quadruped0-v0")
     assert "Dart: 12 trials per batch, 1 interleaved rounds" in out
     assert "\nDart0-v0 " in out and "\nQuadruped0-v0 " in out
     assert "Dart1-v0" not in out and "Quadruped1-v0" not in out
+    text = report.read_text()
+    command = "python -m benchmarks.trials --reps 1 --tasks Dart0-v0 Quadruped0-v0"
+    assert text.startswith(f"## Wall time of batches of trials\n\n`{command}`\n")
+    assert "\n| Dart0-v0 | " in text and "\n| Quadruped0-v0 | " in text
 
 
 def test_benchmark_gradient_quality():

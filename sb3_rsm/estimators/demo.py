@@ -1,6 +1,7 @@
 """Monte-Carlo demo of the gradient estimators in the thesis's linear-Gaussian model.
 
-Run ``python -m sb3_rsm.estimators.demo [--runs R] [--n N] [--seed S]``.
+Run ``python -m sb3_rsm.estimators.demo [--runs R] [--n N] [--seed S] [--report PATH]``; ``--report PATH`` also
+writes the tables as a Markdown page headed by the command that produced it (without ``--report``).
 
 Model (T = 1, Lawrence 2009, sections 4.2.1 and 5.2.2): rows of Psi ~ N(0, Sigma), rows of the sensor
 matrix S ~ N(0, Sigma_s) independent of Psi, and
@@ -15,8 +16,11 @@ target and the trace of the empirical covariance next to the thesis's formula wh
 from __future__ import annotations
 
 import argparse
+import shlex
+import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -89,14 +93,11 @@ def simulate(m: Model, runs: int, n: int, seed: int) -> dict[str, np.ndarray]:
     return out
 
 
-def table(m: Model, results: dict[str, np.ndarray], n: int) -> str:
+def rows(m: Model, results: dict[str, np.ndarray], n: int) -> list[tuple]:
+    """Per method: (method, target name, |mean - target|, its SE, tr Cov (MC), its SE, thesis trace or nan, source)."""
     runs = next(iter(results.values())).shape[0]
     thesis = formulas(m, n)
-    header = (
-        f"{'method':<17}{'target':>8}{'|mean-target|':>15}{'(SE)':>9}{'tr Cov (MC)':>13}{'(SE)':>9}"
-        f"{'thesis':>9}{'MC/thesis':>11}  formula"
-    )
-    lines = [header, "-" * (len(header) + 28)]
+    out = []
     for method, g in results.items():
         natural = method.startswith("natural")
         target = m.a if natural else m.sigma_psi @ m.a
@@ -105,17 +106,38 @@ def table(m: Model, results: dict[str, np.ndarray], n: int) -> str:
         sq = ((g - g.mean(axis=0)) ** 2).sum(axis=1)
         tr, tr_se = sq.mean() * runs / (runs - 1), sq.std(ddof=1) / np.sqrt(runs)
         value, source = thesis.get(method, (np.nan, ""))
+        out.append((method, "a" if natural else "Sigma a", err, err_se, tr, tr_se, value, source))
+    return out
+
+
+def table(m: Model, results: dict[str, np.ndarray], n: int) -> str:
+    header = (
+        f"{'method':<17}{'target':>8}{'|mean-target|':>15}{'(SE)':>9}{'tr Cov (MC)':>13}{'(SE)':>9}"
+        f"{'thesis':>9}{'MC/thesis':>11}  formula"
+    )
+    lines = [header, "-" * (len(header) + 28)]
+    for method, name, err, err_se, tr, tr_se, value, source in rows(m, results, n):
         ratio = f"{tr / value:11.3f}" if np.isfinite(value) else f"{'':>11}"
         shown = f"{value:9.4f}" if np.isfinite(value) else f"{'-':>9}"
-        name = "a" if natural else "Sigma a"
         lines.append(f"{method:<17}{name:>8}{err:15.4f}{err_se:9.4f}{tr:13.4f}{tr_se:9.4f}{shown}{ratio}  {source}")
     return "\n".join(lines)
 
 
-def sensor_contrast(m: Model, results: dict[str, np.ndarray], n: int) -> str:
-    """natural_sensor's covariance against the three formulas it could be confused with."""
-    if "natural_sensor" not in results:
-        return ""
+def markdown_table(m: Model, results: dict[str, np.ndarray], n: int) -> str:
+    """:func:`table` as a Markdown table."""
+    lines = [
+        "| method | target | \\|mean - target\\| | (SE) | tr Cov (MC) | (SE) | thesis | MC / thesis | formula |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for method, name, err, err_se, tr, tr_se, value, source in rows(m, results, n):
+        thesis = (f"{value:.4f}", f"{tr / value:.3f}") if np.isfinite(value) else ("-", "")
+        cells = [f"`{method}`", name, f"{err:.4f}", f"{err_se:.4f}", f"{tr:.4f}", f"{tr_se:.4f}", *thesis, source]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def contrast_rows(m: Model, results: dict[str, np.ndarray], n: int) -> tuple[float, list[tuple[str, float]]]:
+    """natural_sensor's covariance trace and the three formulas it could be confused with (label, trace)."""
     d, d_s = m.a.shape[0], m.a_s.shape[0]
     tr_inv = np.trace(np.linalg.inv(m.sigma_psi))
     g = results["natural_sensor"]
@@ -132,16 +154,48 @@ def sensor_contrast(m: Model, results: dict[str, np.ndarray], n: int) -> str:
         )
     if n > d + d_s + 2:
         rows.append(("with intercept: sigma^2 tr Sigma^-1 / (n-d-d_s-2)", m.sigma**2 * tr_inv / (n - d - d_s - 2)))
+    return float(tr), rows
+
+
+def sensor_contrast(m: Model, results: dict[str, np.ndarray], n: int) -> str:
+    """natural_sensor's covariance against the three formulas it could be confused with."""
+    if "natural_sensor" not in results:
+        return ""
+    tr, rows = contrast_rows(m, results, n)
     lines = [f"natural_sensor: tr Cov (MC) = {tr:.4f}"]
     lines += [f"  {label:<70}{value:9.4f}   MC/formula = {tr / value:6.3f}" for label, value in rows]
     return "\n".join(lines)
 
 
+def report_text(m: Model, results: dict[str, np.ndarray], args: argparse.Namespace, command: str) -> str:
+    """The Markdown page of a run: the command, the model, the table and natural_sensor's contrast."""
+    lines = [
+        "## The estimators against the thesis's variance formulas",
+        "",
+        f"`{command}`",
+        "",
+        f"Linear-Gaussian model, T = 1, f = Psi a + b + S a_s + w: d = {m.a.size}, d_s = {m.a_s.size}, n = {args.n} "
+        f"trials per batch, {args.runs} batches, seed {args.seed}; Sigma = {m.sigma_psi.tolist()}, a = {m.a.tolist()}, "
+        f"b = {m.b}, sigma = {m.sigma}, a_s = {m.a_s.tolist()}, Sigma_s = {m.sigma_s.tolist()}, "
+        f"sigma_v^2 = {m.sigma_v2:.3f}. Traces of the covariance; SE: Monte-Carlo standard errors.",
+        "",
+        markdown_table(m, results, args.n),
+    ]
+    if "natural_sensor" in results:
+        tr, contrast = contrast_rows(m, results, args.n)
+        lines += ["", f"`natural_sensor` (tr Cov (MC) = {tr:.4f}) against the formulas it could be confused with:", ""]
+        lines += ["| formula | trace | MC / formula |", "|---|---|---|"]
+        lines += [f"| {label} | {value:.4f} | {tr / value:.3f} |" for label, value in contrast]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> None:
+    argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=4000, help="Monte-Carlo batches per method (default 4000)")
     parser.add_argument("--n", type=int, default=12, help="policy trials per batch (default 12)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--report", type=Path, default=None, help="also write the tables as a Markdown page here")
     args = parser.parse_args(argv)
     if args.runs < 2 or args.n < 1:
         parser.error("--runs must be >= 2 and --n >= 1")
@@ -169,6 +223,13 @@ def main(argv: list[str] | None = None) -> None:
     print("'true beta' hold for the model's exact RSM parameters; fitted from the batch, the covariance approaches")
     print("them from above as n grows. The SE of a covariance trace is itself noisy for the inverse-Wishart tails.")
     print(f"({time.perf_counter() - start:.1f} s)")
+    if args.report is not None:
+        given = list(argv)
+        while "--report" in given[:-1]:
+            del given[given.index("--report") : given.index("--report") + 2]
+        command = shlex.join(["python", "-m", "sb3_rsm.estimators.demo", *given])
+        args.report.parent.mkdir(parents=True, exist_ok=True)
+        args.report.write_text(report_text(m, results, args, command))
 
 
 if __name__ == "__main__":
