@@ -34,7 +34,7 @@ __all__ = [
 ]
 
 ENCODING_ROWS: tuple[tuple[int, str], ...] = ((1, "vpe"), *((2, e) for e in ENCODINGS))
-"""(variant, encoding) rows of the encoding table; the first of each variant is its default."""
+"""(variant, encoding) rows of the encoding table: Dart1's default ``"vpe"``, then every Dart2 encoding."""
 POLICIES = {"initial": DEFAULT_KNOTS, "good": GOOD_KNOTS}
 
 SETTINGS: tuple[tuple[str, int, bool], ...] = (

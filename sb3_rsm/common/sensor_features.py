@@ -3,10 +3,9 @@
 The thesis's sensor estimators (chapter 5) explain the score linearly in the encoded sensors, S h. That holds
 far from the optimum, where the score's noise is dominated by its first-order part: a miss d moves linearly
 with the noise, and -d^2 changes by -2 d (J s). Near the optimum d is about 0, the first-order part vanishes
-and what remains, -(J s)^2, is quadratic in the sensors. On Cannon1 at the noise-robust optimum the sensors
-explain 0.5 % of the score's spread linearly and 68 % with their squares and products (2,000 trials,
-``sensor_features="quadratic"``), so a linear sensor model loses the sensors' information exactly where the
-gradient is small and the noise matters most.
+and what remains, -(J s)^2, is quadratic in the sensors: there a linear sensor model loses the sensors'
+information exactly where the gradient is small and the noise matters most, and ``sensor_features="quadratic"``
+keeps it.
 
 Any function of the sensors is a valid control variate when the sensors are independent of the exploration
 (E[psi phi(s)^T] = 0), so the second-order features keep the estimators unbiased. They multiply the
