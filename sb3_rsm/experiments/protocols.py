@@ -153,6 +153,8 @@ PROTOCOLS: dict[str, ExperimentProtocol] = {
                     "Cannon1-v0": {"actuator_noise_scale": 1.0},
                     "Dart1-v0": {"actuator_noise_scale": 1.0},
                     "Dart2-v0": {"actuator_noise_scale": 1.0},
+                    # kept by the in-batch sweeps (docs/results/noise_sweep_quadruped2*.md, ..._quadruped3.md): no
+                    # level makes quadruped2's statements hold, and 1 is one of the levels where quadruped3's do
                     "Quadruped2-v0": {"noise_scale": 1.0},
                     "Quadruped3-v0": {"noise_scale": 1.0},
                 }
