@@ -239,13 +239,19 @@ def test_cannon_video_frames_show_the_shot():
     assert trajectory_pixels(frame) > 100
 
 
-def test_time_estimates_agree_between_the_readmes_and_list():
-    """One number per profile: the README's commands, the experiments README's table and ``--list``."""
+def test_no_profile_types_a_run_time():
+    """A profile's cost is what ``--list`` projects from the runs on disk: neither README's commands, the
+    experiments README's profile table nor a profile's description types a wall-clock estimate."""
+    import re
+
     from sb3_rsm.experiments.registry import PROFILES
 
+    timing = re.compile(r"\d+(\.\d+)? ?(min|minutes|h|hours|CPU-h)\b")
+    assert timing.search("about 4.5 hours on 2 cores") and timing.search("~15 min")  # the pattern catches both forms
     readme = (ROOT / "README.md").read_text().splitlines()
     table = (ROOT / "sb3_rsm" / "experiments" / "README.md").read_text().splitlines()
-    for profile, short, long in (("quick", "15 min", "15 minutes"), ("full", "4.5 h", "4.5 hours")):
+    for profile in ("quick", "full"):
         (command,) = [line for line in readme if f"sb3_rsm.experiments --profile {profile} --out" in line]
         (row,) = [line for line in table if line.startswith(f"| `{profile}` |")]
-        assert f"~{short}" in command and f"about {short}" in row and f"about {long}" in PROFILES[profile].description
+        for text in (command, row, PROFILES[profile].description):
+            assert not timing.search(text), text

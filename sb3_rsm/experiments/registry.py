@@ -259,14 +259,14 @@ PROFILES: dict[str, Profile] = {
             "quick",
             runs={"cannon": 300, "dart": 30, "quadruped": 6},
             gradient_batches={"cannon": 400, "dart": 60, "quadruped": 24},
-            description="the thesis's protocol with fewer runs; about 15 minutes on 2 cores",
+            description="the thesis's protocol with fewer runs (its cost: --list, from the runs already on disk)",
         ),
         Profile(
             "full",
             runs={"cannon": 1000, "dart": 500, "quadruped": 100},
             gradient_batches={"cannon": 2000, "dart": 200, "quadruped": 60},
-            description="the thesis's run counts (1000 cannon, 500 dart, 100 quadruped runs per curve); "
-            "about 4.5 hours on 2 cores, as the quick profile's report projects",
+            description="the thesis's run counts (1000 cannon, 500 dart, 100 quadruped runs per curve; its cost: "
+            "--list, from the runs already on disk)",
         ),
     )
 }
