@@ -11,14 +11,13 @@ by its own command line; ``--report docs/results/dart_calibration.md`` writes th
 
 import argparse
 import functools
-import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
+from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report, page_command, publish_page
 from envs.dart.arm import DEFAULT_KNOTS
 from envs.dart.dart_env import ENCODINGS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
 
@@ -146,14 +145,9 @@ def main(argv: Sequence[str] | None = None) -> str:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
     args = parser.parse_args(given)
-    dropped = {i for i, a in enumerate(given) if a == "--report"}
-    shown = [a for i, a in enumerate(given) if not ({i, i - 1} & dropped or a.startswith("--report="))]
-    command = "python -m envs.dart.calibration" + (" " + shlex.join(shown) if shown else "")
+    command = page_command("envs.dart.calibration", given)
     text = report(command, args.trials, args.seed)
-    if args.report is not None:
-        args.report.write_text(text)
-    print(text, end="")
-    return text
+    return publish_page(text, args.report)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import functools
-import shlex
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
+from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report, page_command, publish_page
 from envs.quadruped.env import EXPLORATION_STD, QuadrupedEnv
 from envs.quadruped.gait import FAST_ACTION, default_action
 from envs.quadruped.sensors import ENCODINGS
@@ -195,9 +194,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     parser.add_argument("--rows", nargs="+", type=_row, default=list(ENCODING_ROWS), help="R^2 rows, e.g. 2:feet 3:phase")
     parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
     args = parser.parse_args(given)
-    dropped = {i for i, a in enumerate(given) if a == "--report"}
-    shown = [a for i, a in enumerate(given) if not ({i, i - 1} & dropped or a.startswith("--report="))]
-    command = "python -m envs.quadruped.calibration" + (" " + shlex.join(shown) if shown else "")
+    command = page_command("envs.quadruped.calibration", given)
     if args.noise:
         n = 200 if args.trials is None else args.trials
         d = default_action()
@@ -219,10 +216,7 @@ def main(argv: Sequence[str] | None = None) -> str:
         )
         table = encoding_table(n, rows=tuple(args.rows))
     text = f"{heading}\n\n`{command}`; {about}\n\n{table}\n"
-    if args.report is not None:
-        args.report.write_text(text)
-    print(text, end="")
-    return text
+    return publish_page(text, args.report)
 
 
 if __name__ == "__main__":
