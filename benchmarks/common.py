@@ -11,11 +11,12 @@ import atexit
 import contextlib
 import math
 import os
-import shlex
 import tempfile
 from collections.abc import Sequence
 
 import numpy as np
+
+from envs import _pages as pages
 
 
 def share_log_folder() -> str:
@@ -41,10 +42,6 @@ def ci95(x: Sequence[float] | np.ndarray) -> tuple[float, float]:
 
 
 def recorded_command(module: str, argv: Sequence[str], dropped: Sequence[str] = ("--out", "--workers", "--report")) -> str:
-    """``python -m module argv`` without the options (and their values) that do not change the results; an argument
-    with spaces or quotes in it is quoted for the shell (``shlex.join``), so the line can be pasted back."""
-    given = list(argv)
-    for flag in dropped:
-        while flag in given and given.index(flag) + 1 < len(given):
-            del given[given.index(flag) : given.index(flag) + 2]
-    return f"python -m {module} " + shlex.join(given)
+    """``python -m module argv`` without the options that do not change a benchmark's results
+    (:func:`envs._pages.recorded_command`; by default ``--out``, ``--workers`` and ``--report``)."""
+    return pages.recorded_command(module, argv, dropped)

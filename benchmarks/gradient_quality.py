@@ -27,7 +27,6 @@ than REINFORCE's optimal baseline) and the mean cosine with the reference.
 from __future__ import annotations
 
 import argparse
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -35,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.common import share_log_folder
+from benchmarks.common import recorded_command, share_log_folder
 from sb3_rsm.common.outcome_memory import OutcomeMemory, outcome_estimate
 from sb3_rsm.common.sensor_features import expand_sensors
 from sb3_rsm.common.sensor_memory import SensorMemory, options_with_memory
@@ -355,16 +354,6 @@ def report(title: str, result: dict[str, tuple[np.ndarray, np.ndarray]], seed: i
     return "\n".join(lines) + "\n"
 
 
-def recorded_command(argv: list[str]) -> str:
-    """The command line as run, without ``--report PATH`` (where the tables go does not change them)."""
-    given = list(argv)
-    while "--report" in given:
-        i = given.index("--report")
-        del given[i : i + 2]
-    given = [a for a in given if not a.startswith("--report=")]
-    return shlex.join(["python", "-m", "benchmarks.gradient_quality", *given])
-
-
 def main(argv: list[str] | None = None) -> None:
     share_log_folder()
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -410,7 +399,8 @@ def main(argv: list[str] | None = None) -> None:
                 title = f"{env_id}, along {args.along_runs} learning runs, {time.perf_counter() - start:.0f} s"
                 emit(report(title, result, args.seed))
     if args.report is not None:
-        header = f"`{recorded_command(argv)}` (wall time {time.perf_counter() - begin:.0f} s, seed {args.seed})\n"
+        command = recorded_command("benchmarks.gradient_quality", argv, dropped=("--report",))
+        header = f"`{command}` (wall time {time.perf_counter() - begin:.0f} s, seed {args.seed})\n"
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text(header + "".join("\n" + t for t in tables))
 

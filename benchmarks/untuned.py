@@ -83,6 +83,7 @@ from benchmarks.peers.protocol import (
 )
 from benchmarks.peers.report import final_mean, group_runs
 from benchmarks.peers.runner import plan_jobs, run_all, run_job
+from envs._pages import publish_page
 from sb3_rsm.experiments.storage import read_json, write_json_atomic
 
 HELD_OUT_TASKS = ("Pendulum-v1", "InvertedPendulum-v5")
@@ -515,11 +516,10 @@ def checked_selection(
 
 
 def publish(text: str, out_file: Path, report: Path | None) -> None:
-    """Write a report to the benchmark's OUT, to ``--report PATH`` when given, and to standard output."""
+    """Write a report to the benchmark's OUT, then to ``--report PATH`` when given and to standard output
+    (:func:`envs._pages.publish_page`)."""
     out_file.write_text(text)
-    if report is not None:
-        report.write_text(text)
-    print(text)
+    publish_page(text, report)
 
 
 def main(argv: list[str] | None = None) -> None:

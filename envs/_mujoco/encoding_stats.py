@@ -15,9 +15,7 @@ each with a bootstrap standard error over the trials.
 
 from __future__ import annotations
 
-import shlex
-from collections.abc import Callable, Sequence
-from pathlib import Path
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -135,19 +133,3 @@ def encoding_report(fixed: Trials, exploring: Trials, n_boot: int = 200) -> dict
         "outcome": bootstrap(lambda i: r_squared(fixed.outcome[i], s[i]), len(s), n_boot),
         "chance": bootstrap(lambda i: max_feature_r2(e[i], exploring.psi[i]), len(e), n_boot),
     }
-
-
-def page_command(module: str, argv: Sequence[str]) -> str:
-    """``python -m module argv`` without ``--report PATH``: the command line a calibration page is headed by."""
-    given = list(argv)
-    dropped = {i for i, a in enumerate(given) if a == "--report"}
-    shown = [a for i, a in enumerate(given) if not ({i, i - 1} & dropped or a.startswith("--report="))]
-    return f"python -m {module}" + (" " + shlex.join(shown) if shown else "")
-
-
-def publish_page(text: str, report: Path | None) -> str:
-    """Print a calibration page, write it to ``report`` when given, and return it."""
-    if report is not None:
-        report.write_text(text)
-    print(text, end="")
-    return text

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report, page_command, publish_page
+from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
+from envs._pages import publish_page, recorded_command
 from envs.dart.arm import DEFAULT_KNOTS
 from envs.dart.dart_env import ENCODINGS, EXPLORATION_STD, GOOD_KNOTS, DartEnv
 
@@ -145,7 +146,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
     args = parser.parse_args(given)
-    command = page_command("envs.dart.calibration", given)
+    command = recorded_command("envs.dart.calibration", given)
     text = report(command, args.trials, args.seed)
     return publish_page(text, args.report)
 

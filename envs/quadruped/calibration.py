@@ -26,7 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report, page_command, publish_page
+from envs._mujoco.encoding_stats import Estimate, collect_trials, encoding_report
+from envs._pages import publish_page, recorded_command
 from envs.quadruped.env import EXPLORATION_STD, QuadrupedEnv
 from envs.quadruped.gait import FAST_ACTION, default_action
 from envs.quadruped.sensors import ENCODINGS
@@ -194,7 +195,7 @@ def main(argv: Sequence[str] | None = None) -> str:
     parser.add_argument("--rows", nargs="+", type=_row, default=list(ENCODING_ROWS), help="R^2 rows, e.g. 2:feet 3:phase")
     parser.add_argument("--report", type=Path, default=None, help="also write the Markdown page here")
     args = parser.parse_args(given)
-    command = page_command("envs.quadruped.calibration", given)
+    command = recorded_command("envs.quadruped.calibration", given)
     if args.noise:
         n = 200 if args.trials is None else args.trials
         d = default_action()

@@ -16,7 +16,6 @@ target and the trace of the empirical covariance next to the thesis's formula wh
 from __future__ import annotations
 
 import argparse
-import shlex
 import sys
 import time
 from dataclasses import dataclass
@@ -224,10 +223,9 @@ def main(argv: list[str] | None = None) -> None:
     print("them from above as n grows. The SE of a covariance trace is itself noisy for the inverse-Wishart tails.")
     print(f"({time.perf_counter() - start:.1f} s)")
     if args.report is not None:
-        given = list(argv)
-        while "--report" in given[:-1]:
-            del given[given.index("--report") : given.index("--report") + 2]
-        command = shlex.join(["python", "-m", "sb3_rsm.estimators.demo", *given])
+        from envs._pages import recorded_command  # the one way every results page records its command
+
+        command = recorded_command("sb3_rsm.estimators.demo", argv)
         args.report.parent.mkdir(parents=True, exist_ok=True)
         args.report.write_text(report_text(m, results, args, command))
 
